@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(clshade VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CLSHADE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CLSHADE_BUILD_BENCH "Build the benchmarks" ON)
+option(CLSHADE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CLSHADE_GLREF "Build the OSMesa OpenGL reference renderer (needs libosmesa6-dev)" OFF)
+
+find_package(Threads REQUIRED)
+find_package(OpenCL REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian 12's OpenImageIO config lists /usr/include/opencv4 among its include folders even
+# when OpenCV is not installed, which CMake rejects; keep only the folders that exist.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+list(FILTER _oiio_includes EXCLUDE REGEX "opencv4")
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_includes}")
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(clshade_warnings INTERFACE)
+target_compile_options(clshade_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+if(CLSHADE_SANITIZE)
+  target_compile_options(clshade_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                    -fno-sanitize-recover=undefined)
+  target_link_options(clshade_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(kernels)
+add_subdirectory(host)
+if(CLSHADE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CLSHADE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(CLSHADE_GLREF)
+  add_subdirectory(bench/glref)
+endif()

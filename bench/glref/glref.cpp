@@ -1,0 +1,903 @@
+// clshade-glref: an independent OpenGL reference for clshade.
+//
+// Renders a clshade scene file with the classic GLSL Phong / Gouraud lighting shaders on Mesa's
+// llvmpipe, offscreen through OSMesa (no window, no GPU), and writes the image as an 8-bit RGBA
+// PNG, top row first. It shares no code with clshade on purpose: it is the thing clshade's images
+// are checked against, and the llvmpipe timing baseline.
+//
+//   clshade-glref SCENE.json -o OUT.png [--size WxH] [--mode pixel|vertex]
+//                 [--repeat N] [--time-json T.json]
+//
+// Layout of this file: GL entry points, scene file, meshes, camera, shaders, OSMesa context and
+// framebuffer, drawing, PNG output, main.
+
+// The GL 3.x prototypes are declared only so that decltype() below can name their types; every
+// call goes through a pointer from OSMesaGetProcAddress (see GlApi).
+#define GL_GLEXT_PROTOTYPES 1
+
+// GCC 12 -O2/-O3 reports a false -Wmaybe-uninitialized inside libstdc++ for OpenMesh's property
+// vectors (PropertyT<VectorT>::push_back of a default-constructed vector). The warning points at
+// the library headers, so it is silenced for the headers only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+#include <GL/osmesa.h>
+
+#include <CLI/CLI.hpp>
+#include <OpenImageIO/imageio.h>
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+// Bad input (scene file, mesh, command line) or an unusable GL: a message the user can act on.
+struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// ------------------------------------------------------------------------------------------------
+// GL entry points
+//
+// libOSMesa exports the GL API itself, but a process can also have libGL (GLVND) loaded by some
+// dependency, and then plain glFoo() calls may bind to the wrong library and silently draw
+// nothing. Fetching every entry point from OSMesaGetProcAddress avoids that. Use: gl.Clear(...).
+// ------------------------------------------------------------------------------------------------
+#define GLREF_GL_FUNCTIONS(X)                                                                      \
+  X(GetString) X(GetError) X(Viewport) X(ClearColor) X(ClearDepth) X(Clear) X(Enable) X(Disable)  \
+  X(DepthFunc) X(CullFace) X(FrontFace) X(Finish) X(ReadPixels) X(PixelStorei) X(DrawElements)    \
+  X(CreateShader) X(ShaderSource) X(CompileShader) X(GetShaderiv) X(GetShaderInfoLog)             \
+  X(DeleteShader) X(CreateProgram) X(AttachShader) X(BindAttribLocation) X(BindFragDataLocation)  \
+  X(LinkProgram) X(GetProgramiv) X(GetProgramInfoLog) X(DeleteProgram) X(UseProgram)              \
+  X(GetUniformLocation) X(Uniform1i) X(Uniform1f) X(Uniform3fv) X(Uniform4fv)                     \
+  X(UniformMatrix3fv) X(UniformMatrix4fv) X(GenVertexArrays) X(BindVertexArray)                   \
+  X(DeleteVertexArrays) X(GenBuffers) X(BindBuffer) X(BufferData) X(DeleteBuffers)                \
+  X(VertexAttribPointer) X(EnableVertexAttribArray) X(GenFramebuffers) X(BindFramebuffer)         \
+  X(DeleteFramebuffers) X(FramebufferRenderbuffer) X(CheckFramebufferStatus) X(GenRenderbuffers)  \
+  X(BindRenderbuffer) X(RenderbufferStorage) X(DeleteRenderbuffers)
+
+struct GlApi {
+#define GLREF_DECLARE(name) decltype(&::gl##name) name = nullptr;
+  GLREF_GL_FUNCTIONS(GLREF_DECLARE)
+#undef GLREF_DECLARE
+
+  // Needs a current OSMesa context. Throws if an entry point is missing.
+  void load() {
+#define GLREF_LOAD(name)                                                                           \
+  name = reinterpret_cast<decltype(name)>(OSMesaGetProcAddress("gl" #name));                      \
+  if (!name) throw Error("OSMesa has no entry point gl" #name);
+    GLREF_GL_FUNCTIONS(GLREF_LOAD)
+#undef GLREF_LOAD
+  }
+};
+GlApi gl;
+
+void checkGl(const char* what) {
+  GLenum e = gl.GetError();
+  if (e != GL_NO_ERROR) {
+    std::ostringstream s;
+    s << "OpenGL error 0x" << std::hex << e << " after " << what;
+    throw Error(s.str());
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// Scene file. Lenient: unknown keys are ignored; missing keys take the defaults of the scene
+// format's reference example (see README.md).
+// ------------------------------------------------------------------------------------------------
+constexpr int kMaxLights = 16;
+
+struct Light {
+  glm::dvec4 position{2, 2, 2, 1};  // w = 1: point light, w = 0: direction towards the light
+  bool worldSpace = false;          // "space": "world" (else "view")
+  glm::dvec4 ambient{0.1, 0.1, 0.1, 1}, diffuse{1, 1, 1, 1}, specular{1, 1, 1, 1};
+  glm::dvec3 attenuation{1, 0, 0};  // kc, kl, kq
+};
+
+struct Material {
+  glm::dvec4 Ke{0, 0, 0, 0}, Ka{0.2, 0.2, 0.2, 0}, Kd{0.8, 0.5, 0.3, 0}, Ks{0.5, 0.5, 0.5, 0};
+  double shininess = 32;
+};
+
+struct Camera {
+  glm::dvec3 eye{0, 0, 3}, target{0, 0, 0}, up{0, 1, 0};
+  double fovyDeg = 45, zNear = 0.1, zFar = 100;
+};
+
+enum class Cull { None, Back, Front };
+
+struct Object {
+  fs::path mesh;  // resolved against the scene file's folder
+  Material material;
+  glm::dmat4 model{1.0};  // translate * rotate * scale
+  Cull cull = Cull::None;
+};
+
+struct Scene {
+  int width = 1280, height = 720;
+  glm::dvec4 background{0, 0, 0, 1};
+  std::optional<Camera> camera;  // absent: frame the objects
+  std::vector<Light> lights;
+  std::vector<Object> objects;
+};
+
+// Reads `n` numbers (n = 3 or 4) at obj[key]; a 3-vector given for a 4-vector keeps def.w.
+glm::dvec4 readVec(const json& obj, const char* key, glm::dvec4 def, const std::string& where,
+                   int n = 4) {
+  if (!obj.contains(key)) return def;
+  const json& a = obj[key];
+  bool ok = a.is_array() && (a.size() == size_t(n) || (n == 4 && a.size() == 3));
+  for (size_t i = 0; ok && i < a.size(); ++i) ok = a[i].is_number();
+  if (!ok) {
+    throw Error(where + "." + key + ": expected an array of " + std::to_string(n) +
+                " numbers, got " + a.dump());
+  }
+  for (size_t i = 0; i < a.size(); ++i) def[int(i)] = a[i].get<double>();
+  return def;
+}
+glm::dvec3 readVec3(const json& obj, const char* key, glm::dvec3 def, const std::string& where) {
+  return glm::dvec3(readVec(obj, key, glm::dvec4(def, 0), where, 3));
+}
+double readNumber(const json& obj, const char* key, double def, const std::string& where) {
+  if (!obj.contains(key)) return def;
+  if (!obj[key].is_number()) {
+    throw Error(where + "." + key + ": expected a number, got " + obj[key].dump());
+  }
+  return obj[key].get<double>();
+}
+std::string readString(const json& obj, const char* key, const std::string& def,
+                       const std::string& where) {
+  if (!obj.contains(key)) return def;
+  if (!obj[key].is_string()) {
+    throw Error(where + "." + key + ": expected a string, got " + obj[key].dump());
+  }
+  return obj[key].get<std::string>();
+}
+
+// translate * rotate(axis, degrees) * scale, from {"translate":[x,y,z], "rotate":[ax,ay,az,deg],
+// "scale": s or [sx,sy,sz]}.
+glm::dmat4 readTransform(const json& t, const std::string& where) {
+  glm::dvec3 translate = readVec3(t, "translate", {0, 0, 0}, where);
+  glm::dvec4 rotate = readVec(t, "rotate", {0, 0, 1, 0}, where);
+  glm::dvec3 scale{1, 1, 1};
+  if (t.contains("scale") && t["scale"].is_number()) {
+    scale = glm::dvec3(t["scale"].get<double>());
+  } else {
+    scale = readVec3(t, "scale", scale, where);
+  }
+  glm::dmat4 m = glm::translate(glm::dmat4(1.0), translate);
+  glm::dvec3 axis(rotate);
+  if (rotate.w != 0 && glm::length(axis) > 0) {
+    m = glm::rotate(m, glm::radians(rotate.w), glm::normalize(axis));
+  }
+  return glm::scale(m, scale);
+}
+
+Material readMaterial(const json& j, const std::string& where) {
+  Material m;
+  m.Ke = readVec(j, "Ke", m.Ke, where);
+  m.Ka = readVec(j, "Ka", m.Ka, where);
+  m.Kd = readVec(j, "Kd", m.Kd, where);
+  m.Ks = readVec(j, "Ks", m.Ks, where);
+  m.shininess = readNumber(j, "shininess", m.shininess, where);
+  return m;
+}
+
+Scene loadScene(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw Error("cannot open scene file " + file.string());
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw Error(file.string() + ": invalid JSON: " + e.what());
+  }
+  if (!j.is_object()) throw Error(file.string() + ": the top level must be a JSON object");
+
+  Scene s;
+  if (j.contains("image")) {
+    const json& im = j["image"];
+    s.width = int(readNumber(im, "width", s.width, "image"));
+    s.height = int(readNumber(im, "height", s.height, "image"));
+    s.background = readVec(im, "background", s.background, "image");
+  }
+  if (j.contains("camera")) {
+    const json& c = j["camera"];
+    Camera cam;
+    cam.eye = readVec3(c, "eye", cam.eye, "camera");
+    cam.target = readVec3(c, "target", cam.target, "camera");
+    cam.up = readVec3(c, "up", cam.up, "camera");
+    cam.fovyDeg = readNumber(c, "fovy_deg", cam.fovyDeg, "camera");
+    cam.zNear = readNumber(c, "near", cam.zNear, "camera");
+    cam.zFar = readNumber(c, "far", cam.zFar, "camera");
+    s.camera = cam;
+  }
+
+  if (!j.contains("lights")) {
+    s.lights.push_back(Light{});
+  } else {
+    const json& ls = j["lights"];
+    if (!ls.is_array()) throw Error("lights: expected an array");
+    if (ls.size() > size_t(kMaxLights)) {
+      throw Error("lights: " + std::to_string(ls.size()) + " lights, at most " +
+                  std::to_string(kMaxLights) + " are supported");
+    }
+    for (size_t i = 0; i < ls.size(); ++i) {
+      std::string where = "lights[" + std::to_string(i) + "]";
+      Light l;
+      l.position = readVec(ls[i], "position", l.position, where);
+      std::string space = readString(ls[i], "space", "view", where);
+      if (space != "view" && space != "world") {
+        throw Error(where + ".space: expected \"view\" or \"world\", got \"" + space + "\"");
+      }
+      l.worldSpace = space == "world";
+      l.ambient = readVec(ls[i], "ambient", l.ambient, where);
+      l.diffuse = readVec(ls[i], "diffuse", l.diffuse, where);
+      l.specular = readVec(ls[i], "specular", l.specular, where);
+      l.attenuation = readVec3(ls[i], "attenuation", l.attenuation, where);
+      s.lights.push_back(l);
+    }
+  }
+
+  std::map<std::string, Material> materials;
+  if (j.contains("materials")) {
+    if (!j["materials"].is_array()) throw Error("materials: expected an array");
+    for (size_t i = 0; i < j["materials"].size(); ++i) {
+      const json& m = j["materials"][i];
+      std::string where = "materials[" + std::to_string(i) + "]";
+      materials[readString(m, "name", "", where)] = readMaterial(m, where);
+    }
+  }
+
+  if (!j.contains("objects") || !j["objects"].is_array() || j["objects"].empty()) {
+    throw Error(file.string() + ": \"objects\" must be a non-empty array");
+  }
+  const fs::path folder = file.parent_path();
+  for (size_t i = 0; i < j["objects"].size(); ++i) {
+    const json& o = j["objects"][i];
+    std::string where = "objects[" + std::to_string(i) + "]";
+    Object obj;
+    std::string mesh = readString(o, "mesh", "", where);
+    if (mesh.empty()) throw Error(where + ".mesh: missing");
+    obj.mesh = (fs::path(mesh).is_absolute() ? fs::path(mesh) : folder / mesh).lexically_normal();
+    if (o.contains("material")) {
+      std::string name = readString(o, "material", "", where);
+      auto it = materials.find(name);
+      if (it == materials.end()) {
+        throw Error(where + ".material: no material named \"" + name + "\" in \"materials\"");
+      }
+      obj.material = it->second;
+    }
+    if (o.contains("transform")) obj.model = readTransform(o["transform"], where + ".transform");
+    std::string cull = readString(o, "cull", "none", where);
+    obj.cull = cull == "back" ? Cull::Back : cull == "front" ? Cull::Front : Cull::None;
+    s.objects.push_back(obj);
+  }
+  return s;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Meshes
+// ------------------------------------------------------------------------------------------------
+using OmMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+struct Mesh {
+  std::vector<float> vertices;  // interleaved position.xyz, normal.xyz
+  std::vector<uint32_t> indices;
+  size_t vertexCount() const { return vertices.size() / 6; }
+  size_t triangleCount() const { return indices.size() / 3; }
+  glm::dvec3 position(size_t v) const {
+    return {vertices[6 * v], vertices[6 * v + 1], vertices[6 * v + 2]};
+  }
+};
+
+// Loads any format OpenMesh reads (polygons are triangulated). Normals from the file are used
+// (normalised) when it has them; otherwise area-weighted vertex normals are computed: the sum of
+// the unnormalised face cross products around each vertex, normalised. Texture coordinates are
+// requested from OpenMesh but not used.
+Mesh loadMesh(const fs::path& path) {
+  OmMesh om;
+  om.request_vertex_normals();
+  om.request_vertex_texcoords2D();
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal;
+  opt += OpenMesh::IO::Options::VertexTexCoord;
+  if (!fs::exists(path)) throw Error("mesh file not found: " + path.string());
+  if (!OpenMesh::IO::read_mesh(om, path.string(), opt)) {
+    throw Error("cannot read mesh " + path.string());
+  }
+  const bool fileNormals = opt.check(OpenMesh::IO::Options::VertexNormal);
+
+  Mesh mesh;
+  mesh.vertices.resize(6 * om.n_vertices());
+  for (auto v : om.vertices()) {
+    const auto& p = om.point(v);
+    for (int k = 0; k < 3; ++k) mesh.vertices[6 * v.idx() + k] = p[k];
+  }
+  mesh.indices.reserve(3 * om.n_faces());
+  for (auto f : om.faces()) {
+    for (auto v : om.fv_range(f)) mesh.indices.push_back(uint32_t(v.idx()));
+  }
+  if (mesh.indices.size() % 3 != 0) throw Error("mesh " + path.string() + ": non-triangle face");
+
+  // Area-weighted normals, needed where the file has none. OpenMesh also adds vertices of its
+  // own (copies of a vertex on a "complex edge") that get no file normal: those use these too.
+  std::vector<glm::dvec3> areaNormals(om.n_vertices(), glm::dvec3(0));
+  for (size_t t = 0; t < mesh.indices.size(); t += 3) {
+    uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+    glm::dvec3 pa = mesh.position(a), pb = mesh.position(b), pc = mesh.position(c);
+    glm::dvec3 n = glm::cross(pb - pa, pc - pa);  // length = 2 * area
+    areaNormals[a] += n;
+    areaNormals[b] += n;
+    areaNormals[c] += n;
+  }
+  size_t computed = 0;
+  for (auto v : om.vertices()) {
+    glm::dvec3 n = areaNormals[v.idx()];
+    const auto& fn = om.normal(v);
+    if (fileNormals && fn.sqrnorm() > 0) {
+      n = {fn[0], fn[1], fn[2]};
+    } else {
+      ++computed;
+    }
+    double len = glm::length(n);
+    n = len > 0 ? n / len : glm::dvec3(0, 0, 1);  // a vertex in no triangle
+    for (int k = 0; k < 3; ++k) mesh.vertices[6 * v.idx() + 3 + k] = float(n[k]);
+  }
+  std::cerr << "mesh " << path.string() << ": " << mesh.vertexCount() << " vertices, "
+            << mesh.triangleCount() << " triangles, normals ";
+  if (!fileNormals) {
+    std::cerr << "computed (area-weighted)\n";
+  } else {
+    std::cerr << "from the file (" << computed << " vertices without one: area-weighted)\n";
+  }
+  return mesh;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Camera
+// ------------------------------------------------------------------------------------------------
+
+// Frames the world-space bounding sphere of all objects (centre of their box, radius to the
+// farthest vertex), looking down -Z, with a 10 % margin for the narrower of the two fields of view.
+Camera frameObjects(const Scene& scene, const std::vector<const Mesh*>& meshes, double aspect) {
+  glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+  std::vector<glm::dvec3> world;
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    for (size_t v = 0; v < meshes[i]->vertexCount(); ++v) {
+      glm::dvec3 p = glm::dvec3(scene.objects[i].model * glm::dvec4(meshes[i]->position(v), 1));
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+      world.push_back(p);
+    }
+  }
+  Camera cam;
+  glm::dvec3 c = world.empty() ? glm::dvec3(0) : 0.5 * (lo + hi);
+  double r = 0;
+  for (const auto& p : world) r = std::max(r, glm::length(p - c));
+  if (r == 0) r = 1;
+  double halfFovy = glm::radians(cam.fovyDeg) / 2;
+  double halfFov = std::min(halfFovy, std::atan(std::tan(halfFovy) * aspect));
+  double dist = r / std::sin(halfFov) * 1.1;
+  cam.target = c;
+  cam.eye = c + glm::dvec3(0, 0, dist);
+  cam.up = {0, 1, 0};
+  cam.zNear = std::max(dist - 2 * r, dist * 1e-3);
+  cam.zFar = dist + 2 * r;
+  return cam;
+}
+
+std::string cameraJson(const Camera& c) {
+  json j = {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
+            {"target", {c.target.x, c.target.y, c.target.z}},
+            {"up", {c.up.x, c.up.y, c.up.z}},
+            {"fovy_deg", c.fovyDeg},
+            {"near", c.zNear},
+            {"far", c.zFar}};
+  return j.dump();
+}
+
+// ------------------------------------------------------------------------------------------------
+// Shaders. The lighting model, in view space, for both modes:
+//   colour = Ke + sum_i [ Ka*La_i + att_i * (Kd*Ld_i*max(N.L,0) + Ks*Ls_i*max(R.V,0)^shininess) ]
+// component-wise RGBA; the specular term is not gated by N.L; shininess 0 means power 1; the
+// framebuffer clamps to [0,1].
+// ------------------------------------------------------------------------------------------------
+const char* kLightingGlsl = R"(
+const int MAX_LIGHTS = 16;
+uniform int  uNumLights;
+uniform vec4 uLightPos[MAX_LIGHTS];  // view space; w = 0: direction towards the light
+uniform vec4 uLightAmbient[MAX_LIGHTS];
+uniform vec4 uLightDiffuse[MAX_LIGHTS];
+uniform vec4 uLightSpecular[MAX_LIGHTS];
+uniform vec3 uLightAtten[MAX_LIGHTS];  // kc, kl, kq
+uniform vec4 uKe, uKa, uKd, uKs;
+uniform float uShininess;
+
+// P: view-space position, n: view-space normal (not necessarily unit).
+vec4 shade(vec3 P, vec3 n) {
+  vec3 N = normalize(n);
+  vec3 V = normalize(-P);
+  vec4 colour = uKe;
+  for (int i = 0; i < uNumLights; ++i) {
+    vec3 L;
+    float att;
+    if (uLightPos[i].w == 0.0) {
+      L = normalize(uLightPos[i].xyz);
+      att = 1.0;
+    } else {
+      L = normalize(uLightPos[i].xyz - P);
+      float d = length(uLightPos[i].xyz - P);
+      att = 1.0 / (uLightAtten[i].x + uLightAtten[i].y * d + uLightAtten[i].z * d * d);
+    }
+    vec3 R = reflect(-L, N);
+    float rv = max(dot(R, V), 0.0);
+    float spec = uShininess > 0.0 ? pow(rv, uShininess) : rv;
+    colour += uKa * uLightAmbient[i]
+            + att * (uKd * uLightDiffuse[i] * max(dot(N, L), 0.0) + uKs * uLightSpecular[i] * spec);
+  }
+  return colour;
+}
+)";
+
+const char* kVertexPixelMode = R"(
+in vec3 aPosition;
+in vec3 aNormal;
+uniform mat4 uModelView;
+uniform mat4 uProjection;
+uniform mat3 uNormalMatrix;
+out vec3 vPosition;  // view space
+out vec3 vNormal;    // view space, unnormalised
+void main() {
+  vec4 P = uModelView * vec4(aPosition, 1.0);
+  vPosition = P.xyz;
+  vNormal = uNormalMatrix * aNormal;
+  gl_Position = uProjection * P;
+}
+)";
+
+const char* kFragmentPixelMode = R"(
+in vec3 vPosition;
+in vec3 vNormal;
+out vec4 fragColour;
+void main() { fragColour = shade(vPosition, vNormal); }
+)";
+
+const char* kVertexVertexMode = R"(
+in vec3 aPosition;
+in vec3 aNormal;
+uniform mat4 uModelView;
+uniform mat4 uProjection;
+uniform mat3 uNormalMatrix;
+smooth out vec4 vColour;
+void main() {
+  vec4 P = uModelView * vec4(aPosition, 1.0);
+  vColour = shade(P.xyz, uNormalMatrix * aNormal);
+  gl_Position = uProjection * P;
+}
+)";
+
+const char* kFragmentVertexMode = R"(
+smooth in vec4 vColour;
+out vec4 fragColour;
+void main() { fragColour = vColour; }
+)";
+
+GLuint compileShader(GLenum type, const std::vector<const char*>& parts, const char* name) {
+  GLuint s = gl.CreateShader(type);
+  gl.ShaderSource(s, GLsizei(parts.size()), parts.data(), nullptr);
+  gl.CompileShader(s);
+  GLint ok = 0, logLength = 0;
+  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  gl.GetShaderiv(s, GL_INFO_LOG_LENGTH, &logLength);
+  if (!ok) {
+    std::string log(size_t(std::max(logLength, 1)), '\0');
+    gl.GetShaderInfoLog(s, GLsizei(log.size()), nullptr, log.data());
+    gl.DeleteShader(s);
+    throw Error(std::string("cannot compile the ") + name + " shader:\n" + log);
+  }
+  return s;
+}
+
+// Builds the program for `vertexMode` (Gouraud) or pixel mode (Phong). `versionLine` is
+// "#version 330 core\n" or, on a compatibility context, "#version 130\n": the sources are valid
+// in both.
+GLuint buildProgram(bool vertexMode, const char* versionLine) {
+  GLuint vs, fs;
+  if (vertexMode) {
+    vs = compileShader(GL_VERTEX_SHADER, {versionLine, kLightingGlsl, kVertexVertexMode},
+                       "vertex-mode vertex");
+    fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, kFragmentVertexMode},
+                       "vertex-mode fragment");
+  } else {
+    vs = compileShader(GL_VERTEX_SHADER, {versionLine, kVertexPixelMode}, "pixel-mode vertex");
+    fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, kLightingGlsl, kFragmentPixelMode},
+                       "pixel-mode fragment");
+  }
+  GLuint p = gl.CreateProgram();
+  gl.AttachShader(p, vs);
+  gl.AttachShader(p, fs);
+  gl.BindAttribLocation(p, 0, "aPosition");
+  gl.BindAttribLocation(p, 1, "aNormal");
+  gl.BindFragDataLocation(p, 0, "fragColour");
+  gl.LinkProgram(p);
+  gl.DeleteShader(vs);  // flagged; freed with the program
+  gl.DeleteShader(fs);
+  GLint ok = 0, logLength = 0;
+  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+  gl.GetProgramiv(p, GL_INFO_LOG_LENGTH, &logLength);
+  if (!ok) {
+    std::string log(size_t(std::max(logLength, 1)), '\0');
+    gl.GetProgramInfoLog(p, GLsizei(log.size()), nullptr, log.data());
+    gl.DeleteProgram(p);
+    throw Error("cannot link the shader program:\n" + log);
+  }
+  checkGl("building the shader program");
+  return p;
+}
+
+// ------------------------------------------------------------------------------------------------
+// OSMesa context and framebuffer
+// ------------------------------------------------------------------------------------------------
+
+// An OSMesa context, current for its lifetime. Prefers OpenGL 3.3 core (GLSL 330); falls back to
+// a 3.0 compatibility context (GLSL 130).
+class Context {
+ public:
+  Context() {
+    const int core[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
+                        OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                        OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+    ctx_ = OSMesaCreateContextAttribs(core, nullptr);
+    if (ctx_) {
+      glslVersion_ = "#version 330 core\n";
+    } else {
+      std::cerr << "warning: no OpenGL 3.3 core context; trying 3.0 compatibility, GLSL 130\n";
+      const int compat[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
+                            OSMESA_STENCIL_BITS, 0, OSMESA_ACCUM_BITS, 0,
+                            OSMESA_PROFILE, OSMESA_COMPAT_PROFILE,
+                            OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 0, 0};
+      ctx_ = OSMesaCreateContextAttribs(compat, nullptr);
+      glslVersion_ = "#version 130\n";
+    }
+    if (!ctx_) throw Error("cannot create an OSMesa context (OpenGL 3.3 core or 3.0 compat)");
+    // Rendering goes to an FBO (Framebuffer below); OSMesa's own buffer is only a placeholder.
+    // This keeps OSMesa's copy of its buffer to client memory, done at every glFinish, out of
+    // the timings.
+    if (!OSMesaMakeCurrent(ctx_, placeholder_, GL_UNSIGNED_BYTE, 1, 1)) {
+      OSMesaDestroyContext(ctx_);
+      throw Error("OSMesaMakeCurrent failed");
+    }
+    gl.load();
+  }
+  ~Context() { OSMesaDestroyContext(ctx_); }
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const char* glslVersionLine() const { return glslVersion_; }
+
+ private:
+  OSMesaContext ctx_ = nullptr;
+  const char* glslVersion_ = nullptr;
+  unsigned char placeholder_[4] = {};
+};
+
+// An RGBA8 colour + 24-bit depth framebuffer object, single-sampled, bound while it lives.
+class Framebuffer {
+ public:
+  Framebuffer(int width, int height) {
+    gl.GenRenderbuffers(2, rbo_);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, rbo_[0]);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, rbo_[1]);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    gl.GenFramebuffers(1, &fbo_);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rbo_[0]);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rbo_[1]);
+    GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    checkGl("creating the framebuffer");
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      throw Error("framebuffer " + std::to_string(width) + "x" + std::to_string(height) +
+                  " is incomplete (status " + std::to_string(status) + ")");
+    }
+  }
+  ~Framebuffer() {
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    gl.DeleteFramebuffers(1, &fbo_);
+    gl.DeleteRenderbuffers(2, rbo_);
+  }
+  Framebuffer(const Framebuffer&) = delete;
+  Framebuffer& operator=(const Framebuffer&) = delete;
+
+ private:
+  GLuint fbo_ = 0, rbo_[2] = {0, 0};
+};
+
+// One mesh in GL buffers: a VBO of interleaved positions + normals, an index buffer, a VAO.
+class GpuMesh {
+ public:
+  explicit GpuMesh(const Mesh& m) : indexCount_(GLsizei(m.indices.size())) {
+    gl.GenVertexArrays(1, &vao_);
+    gl.BindVertexArray(vao_);
+    gl.GenBuffers(2, buffers_);
+    gl.BindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
+    gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(m.vertices.size() * sizeof(float)),
+                  m.vertices.data(), GL_STATIC_DRAW);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers_[1]);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(m.indices.size() * sizeof(uint32_t)),
+                  m.indices.data(), GL_STATIC_DRAW);
+    const GLsizei stride = 6 * sizeof(float);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                           reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl.EnableVertexAttribArray(0);
+    gl.EnableVertexAttribArray(1);
+    gl.BindVertexArray(0);
+    checkGl("uploading a mesh");
+  }
+  ~GpuMesh() {
+    gl.DeleteVertexArrays(1, &vao_);
+    gl.DeleteBuffers(2, buffers_);
+  }
+  GpuMesh(const GpuMesh&) = delete;
+  GpuMesh& operator=(const GpuMesh&) = delete;
+
+  void draw() const {
+    gl.BindVertexArray(vao_);
+    gl.DrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
+  }
+
+ private:
+  GLuint vao_ = 0, buffers_[2] = {0, 0};
+  GLsizei indexCount_ = 0;
+};
+
+// ------------------------------------------------------------------------------------------------
+// Drawing
+// ------------------------------------------------------------------------------------------------
+void setUniform(GLuint prog, const char* name, const glm::dvec4& v) {
+  glm::vec4 x(v);
+  gl.Uniform4fv(gl.GetUniformLocation(prog, name), 1, glm::value_ptr(x));
+}
+
+// Uploads the lights, transformed to view space. Constant for the whole run.
+void setLights(GLuint prog, const std::vector<Light>& lights, const glm::dmat4& view) {
+  std::vector<glm::vec4> pos, amb, dif, spe;
+  std::vector<glm::vec3> att;
+  for (const Light& l : lights) {
+    pos.push_back(glm::vec4(l.worldSpace ? view * l.position : l.position));
+    amb.push_back(glm::vec4(l.ambient));
+    dif.push_back(glm::vec4(l.diffuse));
+    spe.push_back(glm::vec4(l.specular));
+    att.push_back(glm::vec3(l.attenuation));
+  }
+  const GLsizei n = GLsizei(lights.size());
+  gl.Uniform1i(gl.GetUniformLocation(prog, "uNumLights"), n);
+  if (n == 0) return;
+  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightPos"), n, glm::value_ptr(pos[0]));
+  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightAmbient"), n, glm::value_ptr(amb[0]));
+  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightDiffuse"), n, glm::value_ptr(dif[0]));
+  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightSpecular"), n, glm::value_ptr(spe[0]));
+  gl.Uniform3fv(gl.GetUniformLocation(prog, "uLightAtten"), n, glm::value_ptr(att[0]));
+}
+
+// Everything one frame needs, already on the GL side.
+struct Frame {
+  GLuint program = 0;
+  glm::dmat4 view{1.0}, projection{1.0};
+  glm::dvec4 background{0, 0, 0, 1};
+  std::vector<const Object*> objects;
+  std::vector<const GpuMesh*> meshes;  // parallel to objects
+};
+
+// Clears and draws every object. The caller times this plus glFinish.
+void drawFrame(const Frame& fr) {
+  gl.ClearColor(GLfloat(fr.background.r), GLfloat(fr.background.g), GLfloat(fr.background.b),
+                GLfloat(fr.background.a));
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl.UseProgram(fr.program);
+  const glm::mat4 proj(fr.projection);
+  gl.UniformMatrix4fv(gl.GetUniformLocation(fr.program, "uProjection"), 1, GL_FALSE,
+                      glm::value_ptr(proj));
+  for (size_t i = 0; i < fr.objects.size(); ++i) {
+    const Object& o = *fr.objects[i];
+    const glm::dmat4 mv = fr.view * o.model;
+    const glm::mat4 modelView(mv);
+    const glm::mat3 normalMatrix(glm::transpose(glm::inverse(glm::dmat3(mv))));
+    gl.UniformMatrix4fv(gl.GetUniformLocation(fr.program, "uModelView"), 1, GL_FALSE,
+                        glm::value_ptr(modelView));
+    gl.UniformMatrix3fv(gl.GetUniformLocation(fr.program, "uNormalMatrix"), 1, GL_FALSE,
+                        glm::value_ptr(normalMatrix));
+    setUniform(fr.program, "uKe", o.material.Ke);
+    setUniform(fr.program, "uKa", o.material.Ka);
+    setUniform(fr.program, "uKd", o.material.Kd);
+    setUniform(fr.program, "uKs", o.material.Ks);
+    gl.Uniform1f(gl.GetUniformLocation(fr.program, "uShininess"), GLfloat(o.material.shininess));
+    if (o.cull == Cull::None) {
+      gl.Disable(GL_CULL_FACE);
+    } else {
+      gl.Enable(GL_CULL_FACE);
+      gl.CullFace(o.cull == Cull::Back ? GL_BACK : GL_FRONT);
+    }
+    fr.meshes[i]->draw();
+  }
+}
+
+// Reads the bound framebuffer back as RGBA8, top row first.
+std::vector<uint8_t> readPixelsTopDown(int width, int height) {
+  std::vector<uint8_t> bottomUp(size_t(width) * height * 4), topDown(bottomUp.size());
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, bottomUp.data());
+  checkGl("glReadPixels");
+  const size_t row = size_t(width) * 4;
+  for (int y = 0; y < height; ++y) {
+    std::copy_n(bottomUp.data() + size_t(height - 1 - y) * row, row, topDown.data() + y * row);
+  }
+  return topDown;
+}
+
+void writePng(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw Error("cannot write " + path + ": " + OIIO::geterror());
+  OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
+  // The pixels are straight (unassociated) alpha, as GL wrote them: without this OIIO would
+  // un-premultiply RGB by alpha on the way to PNG.
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgba.data()) ||
+      !out->close()) {
+    throw Error("cannot write " + path + ": " + out->geterror());
+  }
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int run(int argc, char** argv) {
+  std::string scenePath, outPath, size, mode = "pixel", timeJson;
+  int repeat = 1;
+  CLI::App app{"clshade-glref: render a clshade scene with OpenGL (Mesa llvmpipe, OSMesa)"};
+  app.add_option("scene", scenePath, "scene file (JSON)")->required()->check(CLI::ExistingFile);
+  app.add_option("-o,--output", outPath, "output image (8-bit RGBA PNG)")->required();
+  app.add_option("--size", size, "image size WxH, overrides image.width/height");
+  app.add_option("--mode", mode, "lighting per pixel (Phong) or per vertex (Gouraud)")
+      ->check(CLI::IsMember({"pixel", "vertex"}));
+  app.add_option("--repeat", repeat, "render N times, timing each")->check(CLI::PositiveNumber);
+  app.add_option("--time-json", timeJson, "write the timings to this JSON file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  Scene scene = loadScene(scenePath);
+  if (!size.empty()) {
+    int w = 0, h = 0;
+    char extra = 0;
+    if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2) {
+      throw Error("--size: expected WxH (e.g. 1920x1080), got \"" + size + "\"");
+    }
+    scene.width = w;
+    scene.height = h;
+  }
+  if (scene.width <= 0 || scene.height <= 0) {
+    throw Error("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
+                " is not positive");
+  }
+
+  // Meshes, each file loaded once.
+  std::map<fs::path, Mesh> meshFiles;
+  std::vector<const Mesh*> meshes;
+  size_t triangles = 0;
+  for (const Object& o : scene.objects) {
+    auto it = meshFiles.find(o.mesh);
+    if (it == meshFiles.end()) it = meshFiles.emplace(o.mesh, loadMesh(o.mesh)).first;
+    meshes.push_back(&it->second);
+    triangles += it->second.triangleCount();
+  }
+
+  const double aspect = double(scene.width) / scene.height;
+  const Camera cam = scene.camera ? *scene.camera : frameObjects(scene, meshes, aspect);
+  std::cerr << "camera" << (scene.camera ? "" : " (framed)") << ": " << cameraJson(cam) << "\n";
+
+  Context context;
+  std::cerr << "GL: " << gl.GetString(GL_RENDERER) << ", " << gl.GetString(GL_VERSION)
+            << ", GLSL " << gl.GetString(GL_SHADING_LANGUAGE_VERSION) << "\n";
+  Framebuffer framebuffer(scene.width, scene.height);
+  gl.Viewport(0, 0, scene.width, scene.height);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.DepthFunc(GL_LESS);
+  gl.ClearDepth(1.0);
+  gl.Disable(GL_DITHER);
+  gl.FrontFace(GL_CCW);
+
+  Frame frame;
+  frame.program = buildProgram(mode == "vertex", context.glslVersionLine());
+  frame.view = glm::lookAt(cam.eye, cam.target, cam.up);
+  frame.projection = glm::perspective(glm::radians(cam.fovyDeg), aspect, cam.zNear, cam.zFar);
+  frame.background = scene.background;
+  std::map<const Mesh*, std::unique_ptr<GpuMesh>> gpuMeshes;
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    auto& g = gpuMeshes[meshes[i]];
+    if (!g) g = std::make_unique<GpuMesh>(*meshes[i]);
+    frame.objects.push_back(&scene.objects[i]);
+    frame.meshes.push_back(g.get());
+  }
+  gl.UseProgram(frame.program);
+  setLights(frame.program, scene.lights, frame.view);
+  checkGl("setting up");
+
+  // The timed part: clear + draw + glFinish, N times. The first run includes llvmpipe's
+  // shader compilation; the median is meant to hide it.
+  std::vector<double> ms;
+  for (int i = 0; i < repeat; ++i) {
+    auto t0 = std::chrono::steady_clock::now();
+    drawFrame(frame);
+    gl.Finish();
+    auto t1 = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
+  checkGl("drawing");
+  std::cerr << "first run " << ms.front() << " ms (includes llvmpipe's shader compilation)\n";
+
+  writePng(outPath, scene.width, scene.height, readPixelsTopDown(scene.width, scene.height));
+  gl.DeleteProgram(frame.program);
+
+  json timing = {{"median_ms", median(ms)},
+                 {"min_ms", *std::min_element(ms.begin(), ms.end())},
+                 {"runs", repeat},
+                 {"width", scene.width},
+                 {"height", scene.height},
+                 {"triangles", triangles}};
+  std::cout << timing.dump() << std::endl;
+  if (!timeJson.empty()) {
+    std::ofstream t(timeJson);
+    t << timing.dump(2) << "\n";
+    if (!t) throw Error("cannot write " + timeJson);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const Error& e) {
+    std::cerr << "clshade-glref: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "clshade-glref: unexpected error: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,86 @@
+// Per-pixel shading of a G-buffer with the OpenCL kernel kernels/shade_pixels.cl.
+//
+// The host inspects the lights and materials once and builds the kernel variant that
+// has only the terms the scene needs (see variant_options); it lists the chunks of
+// pixels that anything covers (so empty pixels cost nothing), fills the others with the
+// background, and, where lights have a finite range, gives each 16x16 tile the list of
+// lights that can reach its depth bounds (tiled deferred shading).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "host/gbuffer.h"
+#include "host/image.h"
+#include "host/opencl_runtime.h"
+#include "host/scene.h"
+#include "kernels/shading_model.h"
+
+namespace clshade {
+
+static_assert(sizeof(ClsLight) == 64, "ClsLight must match the OpenCL layout");
+static_assert(sizeof(ClsMaterial) == 80, "ClsMaterial must match the OpenCL layout");
+static_assert(sizeof(ClsFrame) == 80, "ClsFrame must match the OpenCL layout");
+
+// Side of the square tiles that get light lists; equal to the kernel's CLS_TILE.
+inline constexpr int kLightTile = 16;
+
+// Everything the shading model needs besides the G-buffer, in the shading space.
+struct ShadingInputs {
+    std::vector<ClsLight> lights;       // range = the light's own range (the model's)
+    std::vector<ClsMaterial> materials; // indexed by the G-buffer's material plane
+    ClsFrame frame{};                   // width, height, stride filled in by the shader
+    double light_cutoff = 0;            // skip lights where they cannot exceed this
+    Precision precision = Precision::Precise;
+    PowerFormula power = PowerFormula::Stable;
+};
+
+// Builds the inputs from a scene: lights resolved into the shading space (`view` is the
+// camera's view matrix; in world space the eye is the camera position), directional
+// light directions normalised, ambient summed, materials converted to float.
+ShadingInputs make_shading_inputs(const Scene& scene, const glm::dmat4& view);
+
+// The effective range of each light for the kernel: its own range, shortened where the
+// attenuated contribution (at most att(d) * max(Kd*Ld + Ks*Ls) over the materials) falls
+// to light_cutoff or below. Equal to the lights' ranges when light_cutoff is 0.
+std::vector<float> effective_ranges(const ShadingInputs& inputs);
+
+// The OpenCL build options of the kernel variant for these inputs, e.g.
+// "-DCLS_NO_SPECULAR -DCLS_SINGLE_MATERIAL". Exposed for tests and benchmarks.
+std::string variant_options(const ShadingInputs& inputs, bool float_output, bool light_lists);
+
+// What one shading call did and how long each part took.
+struct ShadeStats {
+    size_t pixels_covered = 0; // covered pixels with finite inputs, shaded
+    size_t pixels_invalid = 0; // covered pixels with a non-finite input: background
+    size_t chunks = 0;         // 16-pixel chunks the kernel shaded
+    size_t light_pairs = 0;    // sum over tiles of lights in the tile's list
+    bool light_lists = false;
+    std::string variant;       // build options of the kernel
+    double prepare_ms = 0;     // host: chunk list, background fill, light lists
+    double kernel_ms = 0;      // device time of the shading kernel (profiling events)
+    double total_ms = 0;       // wall time of the whole call
+};
+
+class PixelShader {
+public:
+    explicit PixelShader(OpenClRuntime& runtime) : runtime_(runtime) {}
+
+    // Shades every covered pixel of `gbuffer` into `out` (resized to the G-buffer; RGBA8
+    // or float per out.format). Pixels nothing covers, and covered pixels with a
+    // non-finite position or normal, get the frame's background.
+    ShadeStats shade(const GBuffer& gbuffer, const ShadingInputs& inputs, Image& out);
+
+    // Forces per-tile light lists on or off (default: on when a light has a finite
+    // effective range and there is more than one light). For benchmarks.
+    void set_light_lists(int mode) { light_lists_mode_ = mode; }
+
+private:
+    OpenClRuntime& runtime_;
+    int light_lists_mode_ = -1; // -1 automatic, 0 off, 1 on
+    std::vector<uint32_t> chunks_;
+    std::vector<uint32_t> tile_offsets_, tile_lights_;
+};
+
+} // namespace clshade

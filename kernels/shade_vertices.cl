@@ -1,0 +1,1 @@
+/* Placeholder: the vertex kernel (issue 3). */
