@@ -1,1 +1,25 @@
+# One GoogleTest executable per tier, each a set of *_test.cpp files found by pattern so
+# that adding a test file needs no edit here:
+#   host_*_test.cpp    host code only (math, parser, rasterizer, files)
+#   kernel_*_test.cpp  OpenCL kernels on the default device against the C++ reference
+#   cli_*_test.cpp     the clshade executable end to end
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_library(clshade_test_support STATIC test_support.cpp)
+target_link_libraries(clshade_test_support PUBLIC clshade_core GTest::gtest clshade_warnings)
+target_compile_definitions(clshade_test_support PUBLIC
+  CLSHADE_BINARY="$<TARGET_FILE:clshade>"
+  CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+foreach(tier host kernel cli)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}_*_test.cpp)
+  if(sources)
+    add_executable(${tier}_tests ${sources})
+    target_link_libraries(${tier}_tests PRIVATE clshade_test_support GTest::gtest_main clshade_warnings)
+    if(tier STREQUAL "cli")
+      add_dependencies(${tier}_tests clshade)
+    endif()
+    gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
+  endif()
+endforeach()

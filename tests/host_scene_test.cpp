@@ -1,0 +1,65 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "host/errors.h"
+#include "host/scene.h"
+
+namespace clshade {
+namespace {
+
+Scene parse(const std::string& text)
+{
+    return parse_scene(nlohmann::json::parse(text), "scene.json", "/scenes");
+}
+
+std::string error_of(const std::string& text)
+{
+    try {
+        parse(text);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+TEST(SceneParser, OnlyObjectsGetsDocumentedDefaults)
+{
+    Scene s = parse(R"({"objects": [{"mesh": "a.obj"}]})");
+    EXPECT_EQ(s.image.width, 1280);
+    EXPECT_EQ(s.image.height, 720);
+    EXPECT_FALSE(s.camera.has_value());
+    ASSERT_EQ(s.lights.size(), 1u);
+    EXPECT_EQ(s.lights[0].position.w, 0.0);
+    ASSERT_EQ(s.materials.size(), 1u);
+    EXPECT_EQ(s.objects[0].mesh, std::filesystem::path("/scenes/a.obj"));
+    EXPECT_EQ(s.objects[0].material, 0);
+}
+
+TEST(SceneParser, ErrorsNameTheFieldAndTheValue)
+{
+    EXPECT_NE(error_of(R"({"objects": [{"mesh": "a.obj"}], "colour": 1})").find("colour: unknown key"),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"objects": [{"mesh": "a.obj"}], "lights": [{"attenuation": [0, 0, 0]}]})")
+                  .find("lights[0].attenuation: got [0,0,0]"),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"objects": [{"mesh": "a.obj"}], "lights": [{"attenuation": [1, -1, 0]}]})")
+                  .find("lights[0].attenuation[1]: got -1"),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"objects": [{"mesh": "a.obj"}], "materials": [{"shininess": -2}]})")
+                  .find("materials[0].shininess: got -2"),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"objects": [{"mesh": "a.obj", "material": "gold"}]})")
+                  .find("no material named \"gold\""),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"objects": [{"mesh": "a.obj"}], "image": {"width": 0}})")
+                  .find("image.width: got 0"),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"objects": [{"mesh": "a.obj"}], "image": {"width": "wide"}})")
+                  .find("image.width: got \"wide\", expected a whole number"),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"objects": []})").find("objects: empty"), std::string::npos);
+}
+
+} // namespace
+} // namespace clshade

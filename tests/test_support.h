@@ -1,0 +1,40 @@
+// Shared helpers for the tests: meshes made in code, scenes, the OpenCL runtime, files.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "host/mesh.h"
+#include "host/opencl_runtime.h"
+#include "host/scene.h"
+
+namespace clshade::test {
+
+// A UV sphere of radius r centred at the origin: `rings` x `segments` quads split into
+// triangles, with exact unit normals and (u, v) = (longitude, latitude) in [0, 1].
+Mesh make_sphere(int rings, int segments, float radius = 1.0f);
+
+// A quad of two triangles in the plane z = 0 spanning [x0, x1] x [y0, y1], normal +Z,
+// uv (0,0) at (x0, y0) and (1,1) at (x1, y1); tessellated into n x n cells.
+Mesh make_quad(float x0, float y0, float x1, float y1, int n = 1);
+
+// Writes a mesh as an OBJ file (v, vt, vn, f with v/vt/vn) and returns its path.
+std::filesystem::path write_obj(const Mesh& mesh, const std::filesystem::path& file);
+
+// A fresh empty folder under the system temp folder, named after the current test.
+std::filesystem::path temp_dir();
+
+// One runtime for the whole test process (opening a device and building kernels is slow).
+OpenClRuntime& runtime();
+
+// Writes text to a file (creating folders) and returns its path.
+std::filesystem::path write_file(const std::filesystem::path& file, const std::string& text);
+
+// Runs a shell command line; returns its exit status and puts stdout+stderr in *output.
+int run_command(const std::string& command, std::string* output = nullptr);
+
+// The clshade executable built with the tests, and the source tree.
+inline const char* clshade_binary() { return CLSHADE_BINARY; }
+inline std::filesystem::path source_dir() { return CLSHADE_SOURCE_DIR; }
+
+} // namespace clshade::test
