@@ -1,1 +1,28 @@
+# Benchmarks. One block per executable, each named after its source file; shared helpers
+# live in clshade_bench_support.
 
+# Helpers of clshade-bench (synthetic G-buffers and lights, timing, child processes).
+add_library(clshade_bench_support STATIC bench_support.cpp)
+target_link_libraries(clshade_bench_support PUBLIC clshade_core PRIVATE clshade_warnings)
+
+# The performance benchmark (issue 6): `clshade-bench --out bench/results`.
+add_executable(clshade-bench clshade_bench.cpp)
+target_link_libraries(clshade-bench PRIVATE clshade_bench_support clshade_warnings)
+target_compile_definitions(clshade-bench PRIVATE CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET clshade-glref)
+  # llvmpipe's time on the same scene, measured in the same run.
+  target_compile_definitions(clshade-bench PRIVATE CLSHADE_GLREF_BINARY="$<TARGET_FILE:clshade-glref>")
+  add_dependencies(clshade-bench clshade-glref)
+endif()
+
+# The accuracy benchmarks (issue 5): the stress suite at full size, and precision modes
+# against double at 1080p.
+add_executable(stress_bench stress_bench.cpp)
+target_link_libraries(stress_bench PRIVATE clshade_core clshade_warnings)
+add_executable(precision_bench precision_bench.cpp)
+target_link_libraries(precision_bench PRIVATE clshade_core clshade_warnings)
+
+# Per-vertex against per-pixel shading (issue 3): the tessellation sweep and the mesh rows,
+# `clshade-bench-vertex OUTDIR [--scene SCENE.json]...`.
+add_executable(clshade-bench-vertex vertex_sweep.cpp)
+target_link_libraries(clshade-bench-vertex PRIVATE clshade_core CLI11::CLI11 clshade_warnings)

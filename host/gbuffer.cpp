@@ -7,6 +7,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "host/errors.h"
+#include "host/exr_header.h"
 #include "host/image.h"
 
 namespace clshade {
@@ -91,6 +92,8 @@ GBuffer read_gbuffer_exr(const std::filesystem::path& file, size_t max_bytes)
     if (!std::filesystem::is_regular_file(file, ec))
         throw input_error(file.string(), ": cannot open G-buffer file (",
                           std::filesystem::exists(file, ec) ? "not a regular file" : "no such file", ")");
+    // OpenEXR allocates what the header claims before reading: check the claims first.
+    inspect_exr_header(file, 32768);
     auto in = OIIO::ImageInput::open(file.string());
     if (!in)
         throw input_error(file.string(), ": cannot read the G-buffer: ", OIIO::geterror());

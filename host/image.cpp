@@ -120,6 +120,9 @@ void write_image(const Image& image, const std::filesystem::path& file)
     OIIO::ImageSpec spec(w, h, 4, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
     if (exr)
         spec.attribute("compression", "zip");
+    // The values are stored as they are, as a framebuffer holds them: without this,
+    // OpenImageIO's PNG writer divides colour by alpha (it assumes premultiplied data).
+    spec.attribute("oiio:UnassociatedAlpha", 1);
     bool ok = out->open(temporary.string(), spec) &&
               (exr ? out->write_image(OIIO::TypeDesc::FLOAT, floats.data())
                    : out->write_image(OIIO::TypeDesc::UINT8, bytes.data()));
@@ -135,7 +138,10 @@ void write_image(const Image& image, const std::filesystem::path& file)
 
 Image read_image_float(const std::filesystem::path& file)
 {
-    auto in = OIIO::ImageInput::open(file.string());
+    // The stored values: without this, OpenImageIO multiplies a PNG's colour by its alpha.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(file.string(), &config);
     if (!in)
         throw input_error(file.string(), ": cannot read image: ", OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();

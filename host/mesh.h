@@ -1,6 +1,7 @@
 // Triangle meshes as flat arrays, loaded from OBJ, PLY, OFF and STL through OpenMesh.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <vector>
@@ -26,8 +27,9 @@ struct Mesh {
 // Loads a mesh file; polygons are triangulated, vertices with different texture
 // coordinates on different faces are split. Throws InputError naming the file for a
 // missing or unreadable file, an unknown format, no faces, non-finite coordinates or
-// face indices out of range.
-Mesh load_mesh(const std::filesystem::path& file);
+// face indices out of range; also, before reading it, when its header claims more than
+// the file holds or the estimated memory exceeds max_bytes (host/mesh_header.h).
+Mesh load_mesh(const std::filesystem::path& file, size_t max_bytes = SIZE_MAX);
 
 // Fills mesh.normals with area-weighted vertex normals (the sum of the unnormalised face
 // normals of the faces around each vertex, normalised; zero for a vertex whose faces all

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/errors.h"
+#include "host/texture.h"
 #include "kernels/shading_model.h"
 
 namespace clshade {
@@ -39,6 +40,30 @@ void reference_shade_point(const ShadingInputs& in, const double p[3], const dou
     rgba[0] = c.r, rgba[1] = c.g, rgba[2] = c.b, rgba[3] = c.a;
 }
 
+void reference_shade_point(const ShadingInputs& in, const double p[3], const double n[3],
+                           const double uv[2], uint32_t material, double rgba[4])
+{
+    // Textures: modulate is Ke + (Ka*La + lit) * T, replace is T alone (unlit).
+    const SceneTextures* t = in.textures.get();
+    if (!kernel_samples_textures(t) || (t->materials[material].base.flags & CLS_TEX_PRESENT) == 0) {
+        reference_shade_point(in, p, n, material, rgba);
+        return;
+    }
+    double tex[4];
+    material_texture_colour(*t, material, uv[0], uv[1], tex);
+    if (replaces_colour(*t, material)) {
+        std::copy(tex, tex + 4, rgba);
+        return;
+    }
+    const ClsSurfaceMaterial m = surface_material(in.materials[material]);
+    const ClsSurface s = cls_surface({p[0], p[1], p[2]}, {n[0], n[1], n[2]}, in.frame.eye);
+    ClsColour lit = {0, 0, 0, 0};
+    for (const ClsLight& light : in.lights)
+        cls_add_light(&lit, &s, &m, &light);
+    const ClsColour c = cls_combine(&m, in.frame.ambient_sum, lit, {tex[0], tex[1], tex[2], tex[3]});
+    rgba[0] = c.r, rgba[1] = c.g, rgba[2] = c.b, rgba[3] = c.a;
+}
+
 ReferenceImage reference_shade_pixels(const GBuffer& g, const ShadingInputs& in, int threads)
 {
     ReferenceImage ref;
@@ -65,7 +90,8 @@ ReferenceImage reference_shade_pixels(const GBuffer& g, const ShadingInputs& in,
                 if (!finite)
                     continue;
                 double c[4];
-                reference_shade_point(in, p, nn, g.material[i], c);
+                const double uv[2] = {g.u[i], g.v[i]};
+                reference_shade_point(in, p, nn, uv, g.material[i], c);
                 ref.r[i] = c[0], ref.g[i] = c[1], ref.b[i] = c[2], ref.a[i] = c[3];
                 ref.valid[i] = 1;
             }

@@ -28,9 +28,15 @@ ReferenceImage reference_shade_pixels(const GBuffer& gbuffer, const ShadingInput
                                       int threads = 0);
 
 // Evaluates one surface point in double: the per-pixel model at position p with normal n
-// and material index `material`. Used by the vertex reference and by tests.
+// and material index `material`, without textures (texture colour 1). Used by the vertex
+// reference and by tests.
 void reference_shade_point(const ShadingInputs& inputs, const double p[3], const double n[3],
                            uint32_t material, double rgba[4]);
+
+// The same with the material's textures sampled at texture coordinates uv (modulate or
+// replace, see host/texture.h); equal to the above for materials without a base_map.
+void reference_shade_point(const ShadingInputs& inputs, const double p[3], const double n[3],
+                           const double uv[2], uint32_t material, double rgba[4]);
 
 struct ErrorReport {
     size_t samples = 0;    // pixels compared (each with 4 channels)

@@ -7,6 +7,7 @@
 
 #include "host/errors.h"
 #include "host/reference.h"
+#include "host/texture.h"
 
 namespace clshade {
 namespace {
@@ -27,6 +28,22 @@ glm::dmat4 model_matrix(const Transform& t)
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// A world-space G-buffer's positions and normals in view space (`view` is a rigid
+// gluLookAt matrix, so its rotation also maps the normals).
+GBuffer view_space_copy(const GBuffer& world, const glm::dmat4& view)
+{
+    GBuffer g = world;
+    for (size_t i = 0; i < g.plane_size(); ++i) {
+        if (!g.covered(i))
+            continue;
+        const glm::dvec4 p = view * glm::dvec4(g.px[i], g.py[i], g.pz[i], 1.0);
+        const glm::dvec4 n = view * glm::dvec4(g.nx[i], g.ny[i], g.nz[i], 0.0);
+        g.px[i] = static_cast<float>(p.x), g.py[i] = static_cast<float>(p.y), g.pz[i] = static_cast<float>(p.z);
+        g.nx[i] = static_cast<float>(n.x), g.ny[i] = static_cast<float>(n.y), g.nz[i] = static_cast<float>(n.z);
+    }
+    return g;
+}
 
 } // namespace
 
@@ -50,17 +67,22 @@ nlohmann::json RenderReport::to_json() const
         j["reference"] = *reference;
         j["reference_ms"] = reference_ms;
     }
+    j["mode"] = mode;
+    if (vertex)
+        j["vertex"] = *vertex;
+    if (compare)
+        j["compare"] = *compare;
     (void)finite_or_null;
     return j;
 }
 
-Renderer::Renderer(int device) : runtime_(device), shader_(runtime_) {}
+Renderer::Renderer(int device) : runtime_(device), shader_(runtime_), vertex_shader_(runtime_) {}
 
 const Mesh& Renderer::mesh(const std::filesystem::path& file)
 {
     auto it = meshes_.find(file);
     if (it == meshes_.end())
-        it = meshes_.emplace(file, load_mesh(file)).first;
+        it = meshes_.emplace(file, load_mesh(file, mesh_max_bytes_)).first;
     return it->second;
 }
 
@@ -76,16 +98,22 @@ Geometry Renderer::geometry(const Scene& scene)
     if (scene.camera) {
         g.camera = *scene.camera;
     } else {
-        // Frame the world-space bounding sphere of every vertex.
+        // Frame the sphere around the world-space bounding box's centre that holds every
+        // vertex.
         glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
-        for (size_t k = 0; k < scene.objects.size(); ++k)
-            for (const glm::vec3& p : mesh(scene.objects[k].mesh).positions) {
-                glm::dvec3 w = glm::dvec3(models[k] * glm::dvec4(glm::dvec3(p), 1));
-                lo = glm::min(lo, w);
-                hi = glm::max(hi, w);
-            }
-        glm::dvec3 centre = (lo + hi) * 0.5;
-        g.camera = frame_bounding_sphere(centre, glm::length(hi - lo) * 0.5, aspect);
+        auto for_each_vertex = [&](auto visit) {
+            for (size_t k = 0; k < scene.objects.size(); ++k)
+                for (const glm::vec3& p : mesh(scene.objects[k].mesh).positions)
+                    visit(glm::dvec3(models[k] * glm::dvec4(glm::dvec3(p), 1)));
+        };
+        for_each_vertex([&](const glm::dvec3& w) {
+            lo = glm::min(lo, w);
+            hi = glm::max(hi, w);
+        });
+        const glm::dvec3 centre = (lo + hi) * 0.5;
+        double radius = 0;
+        for_each_vertex([&](const glm::dvec3& w) { radius = std::max(radius, glm::length(w - centre)); });
+        g.camera = frame_bounding_sphere(centre, radius, aspect);
     }
     const Camera& c = g.camera;
     g.view = glm::lookAt(c.eye, c.target, c.up);
@@ -97,11 +125,13 @@ Geometry Renderer::geometry(const Scene& scene)
     RasterMesh& out = g.mesh;
     for (size_t k = 0; k < scene.objects.size(); ++k) {
         const Object& o = scene.objects[k];
-        const Mesh& m = mesh(o.mesh);
+        Mesh generated_uvs; // textures: generated coordinates, or an error (host/texture.h)
+        const Mesh& m = mesh_with_uvs(mesh(o.mesh), scene, k, &generated_uvs);
         const glm::dmat4 to_space = world ? models[k] : g.view * models[k];
         const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(to_space)));
         const uint32_t first = static_cast<uint32_t>(out.positions.size());
         g.object_first_vertex.push_back(first);
+        g.object_to_space.push_back(to_space);
         for (size_t i = 0; i < m.positions.size(); ++i) {
             out.positions.emplace_back(glm::dvec3(to_space * glm::dvec4(glm::dvec3(m.positions[i]), 1)));
             out.normals.emplace_back(normal_matrix * glm::dvec3(m.normals[i]));
@@ -117,7 +147,8 @@ Geometry Renderer::geometry(const Scene& scene)
     return g;
 }
 
-Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderReport& report)
+Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderReport& report,
+                       CompareImages* compare)
 {
     const auto start = Clock::now();
     const double build_before = runtime_.build_ms();
@@ -125,24 +156,50 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     report.height = scene.image.height;
     report.device = runtime_.device().name;
 
+    // Per-vertex shading reads each pixel's triangle and barycentrics (the same rasterizer).
+    const ShadingMode mode = scene.shading.mode;
     GBuffer gbuffer;
-    gbuffer.allocate(scene.image.width, scene.image.height, false, request.max_memory);
+    gbuffer.allocate(scene.image.width, scene.image.height, mode != ShadingMode::Pixel,
+                     request.max_memory);
+    std::shared_ptr<const SceneTextures> textures = load_scene_textures(scene);
     Geometry geo = geometry(scene);
     report.load_ms = ms_since(start);
     report.triangles = geo.mesh.triangle_count();
 
     const auto raster_start = Clock::now();
-    RasterStats raster = rasterize(geo.mesh, geo.to_clip, gbuffer);
+    // Masked materials discard fragments where visibility is resolved (GLSL's discard).
+    const FragmentMask mask = make_fragment_mask(textures.get());
+    RasterStats raster = rasterize(geo.mesh, geo.to_clip, gbuffer, 0,
+                                   mask.discard ? &mask : nullptr);
     report.raster_ms = ms_since(raster_start);
     (void)raster;
 
-    if (!request.gbuffer_out.empty())
-        write_gbuffer_exr(gbuffer, request.gbuffer_out);
+    if (!request.gbuffer_out.empty()) {
+        // The file holds view-space positions and normals (what `shade` reads); a
+        // world-space render writes a converted copy.
+        if (scene.shading.space == Space::World)
+            write_gbuffer_exr(view_space_copy(gbuffer, geo.view), request.gbuffer_out);
+        else
+            write_gbuffer_exr(gbuffer, request.gbuffer_out);
+    }
 
     ShadingInputs inputs = make_shading_inputs(scene, geo.view);
+    inputs.textures = textures;
+    if (mode == ShadingMode::Vertex) {
+        Image image = shade_vertex_path(gbuffer, geo, scene, inputs, request, report, report.raster_ms);
+        report.kernel_build_ms = runtime_.build_ms() - build_before;
+        report.total_ms = ms_since(start) - report.reference_ms;
+        return image;
+    }
     Image image = shade_gbuffer(gbuffer, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
     report.total_ms = ms_since(start) - report.reference_ms;
+    if (mode == ShadingMode::Compare) {
+        // After the per-pixel figures, which it leaves as they are. A caller without room
+        // for the images still gets the figures.
+        CompareImages dropped;
+        compare_paths(gbuffer, geo, scene, inputs, request, image, report, compare ? *compare : dropped);
+    }
     return image;
 }
 
@@ -161,6 +218,23 @@ Image Renderer::shade(const GBuffer& gbuffer, const Scene& scene, const RenderRe
     if (scene.camera)
         view = glm::lookAt(scene.camera->eye, scene.camera->target, scene.camera->up);
     ShadingInputs inputs = make_shading_inputs(view_scene, view);
+    inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
+    Image image = shade_gbuffer(gbuffer, inputs, request, report);
+    report.kernel_build_ms = runtime_.build_ms() - build_before;
+    report.total_ms = ms_since(start) - report.reference_ms;
+    return image;
+}
+
+Image Renderer::shade_rasterized(const GBuffer& gbuffer, const glm::dmat4& view, const Scene& scene,
+                                 const RenderRequest& request, RenderReport& report)
+{
+    const auto start = Clock::now();
+    const double build_before = runtime_.build_ms();
+    report.width = gbuffer.width;
+    report.height = gbuffer.height;
+    report.device = runtime_.device().name;
+    ShadingInputs inputs = make_shading_inputs(scene, view);
+    inputs.textures = load_scene_textures(scene);
     Image image = shade_gbuffer(gbuffer, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
     report.total_ms = ms_since(start) - report.reference_ms;

@@ -241,7 +241,53 @@ Light parse_light(const json& v, const std::string& path, const std::filesystem:
     return l;
 }
 
-Material parse_material(const json& v, const std::string& path, const std::filesystem::path& file)
+// The texture fields of a material (see Material in host/scene.h). Fields that only
+// mean something with a map (combine without second_map, ...) are errors without it.
+void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
+{
+    const std::string who = " (material \"" + m.name + "\")";
+    auto map = [&](const char* key) -> std::filesystem::path {
+        const json* v = r.get(key);
+        if (v == nullptr)
+            return {};
+        if (!v->is_string() || v->get<std::string>().empty())
+            r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
+        std::filesystem::path p = v->get<std::string>();
+        return p.is_absolute() ? p : base_dir / p;
+    };
+    auto needs = [&](const char* key, bool ok, const char* what) {
+        if (r.has(key) && !ok)
+            r.fail(r.field(key) + who, *r.get(key),
+                   std::string(key) + " only together with " + what + " (the material has none)");
+    };
+    m.base_map = map("base_map");
+    m.second_map = map("second_map");
+    m.mask_map = map("mask_map");
+    if (!m.second_map.empty() && m.base_map.empty())
+        r.fail(r.field("second_map") + who, *r.get("second_map"),
+               "a base_map too (second_map combines with it)");
+    needs("combine", !m.second_map.empty(), "second_map");
+    needs("mask_threshold", m.has_mask(), "mask_map");
+    needs("texture_mode", m.has_texture(), "base_map");
+    needs("wrap", m.uses_uvs(), "base_map or mask_map");
+    needs("filter", m.uses_uvs(), "base_map or mask_map");
+    needs("uv", m.uses_uvs(), "base_map or mask_map");
+    m.combine = r.choice("combine", m.combine,
+                         {{"multiply", CombineMode::Multiply}, {"add", CombineMode::Add}});
+    if (const json* t = r.get("mask_threshold"))
+        m.mask_threshold = r.checked_number(*t, r.field("mask_threshold") + who, 0.0, 1.0);
+    m.texture_mode = r.choice("texture_mode", m.texture_mode,
+                              {{"modulate", TextureMode::Modulate}, {"replace", TextureMode::Replace}});
+    m.wrap = r.choice("wrap", m.wrap, {{"repeat", WrapMode::Repeat}, {"clamp", WrapMode::Clamp}});
+    m.filter = r.choice("filter", m.filter,
+                        {{"linear", FilterMode::Linear}, {"nearest", FilterMode::Nearest}});
+    m.uv = r.choice("uv", m.uv,
+                    {{"mesh", UvMapping::Mesh}, {"spherical", UvMapping::Spherical},
+                     {"planar", UvMapping::Planar}});
+}
+
+Material parse_material(const json& v, const std::string& path, const std::filesystem::path& file,
+                        const std::filesystem::path& base_dir)
 {
     Material m;
     ObjectReader r(v, path, file);
@@ -251,6 +297,7 @@ Material parse_material(const json& v, const std::string& path, const std::files
     m.kd = r.vector<4>("Kd", m.kd);
     m.ks = r.vector<4>("Ks", m.ks);
     m.shininess = r.number("shininess", m.shininess, 0.0, 1e6);
+    parse_material_textures(r, m, base_dir);
     r.finish();
     return m;
 }
@@ -354,7 +401,7 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
         scene.lights.push_back(headlight);
     }
     for_each_element(top, "materials", [&](const json& v, const std::string& path) {
-        scene.materials.push_back(parse_material(v, path, scene.file));
+        scene.materials.push_back(parse_material(v, path, scene.file, base_dir));
         for (size_t i = 0; i + 1 < scene.materials.size(); ++i)
             if (scene.materials[i].name == scene.materials.back().name)
                 throw input_error(scene.file.string(), ": ", path, ".name: \"",
@@ -377,17 +424,94 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
     return scene;
 }
 
+namespace {
+
+// Follows a JSON document's structure as the parser reads it, so that an error the
+// parser reports without a field (a number too large for a double, such as 1e999) can be
+// named by its path ("materials[0].shininess").
+class PathTracker : public nlohmann::json_sax<json> {
+public:
+    std::string path, token;
+    bool failed = false;
+
+    bool null() override { return value(); }
+    bool boolean(bool) override { return value(); }
+    bool number_integer(number_integer_t) override { return value(); }
+    bool number_unsigned(number_unsigned_t) override { return value(); }
+    bool number_float(number_float_t, const string_t&) override { return value(); }
+    bool string(string_t&) override { return value(); }
+    bool binary(binary_t&) override { return value(); }
+    bool start_object(std::size_t) override { return open(false); }
+    bool start_array(std::size_t) override { return open(true); }
+    bool key(string_t& k) override
+    {
+        frames_.back().key = k;
+        return true;
+    }
+    bool end_object() override { return close(); }
+    bool end_array() override { return close(); }
+    bool parse_error(std::size_t, const std::string& last_token, const nlohmann::detail::exception&) override
+    {
+        value(); // the value that failed is the next element of an array
+        failed = true;
+        token = last_token;
+        for (const Frame& f : frames_)
+            path += f.array ? "[" + std::to_string(f.index) + "]" : (path.empty() ? "" : ".") + f.key;
+        return false;
+    }
+
+private:
+    struct Frame {
+        bool array;
+        long long index = -1;
+        std::string key;
+    };
+    bool value()
+    {
+        if (!frames_.empty() && frames_.back().array)
+            ++frames_.back().index;
+        return true;
+    }
+    bool open(bool array)
+    {
+        value();
+        frames_.push_back({array, -1, {}});
+        return true;
+    }
+    bool close()
+    {
+        frames_.pop_back();
+        return true;
+    }
+    std::vector<Frame> frames_;
+};
+
+} // namespace
+
 Scene load_scene(const std::filesystem::path& file)
 {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec))
+        throw input_error(file.string(), ": cannot open scene file (",
+                          std::filesystem::exists(file, ec) ? "not a regular file" : "no such file", ")");
     std::ifstream in(file, std::ios::binary);
     if (!in)
-        throw input_error(file.string(), ": cannot open scene file (",
-                          std::filesystem::exists(file) ? "not readable" : "no such file", ")");
+        throw input_error(file.string(), ": cannot open scene file (not readable)");
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     json document;
     try {
-        document = json::parse(in);
+        document = json::parse(text);
     } catch (const json::parse_error& e) {
         throw input_error(file.string(), ": malformed JSON at byte ", e.byte, ": ", e.what());
+    } catch (const json::exception& e) {
+        // A number out of range of a double (out_of_range 406): find which field it is.
+        PathTracker tracker;
+        json::sax_parse(text, &tracker);
+        if (tracker.failed)
+            throw input_error(file.string(), ": ", tracker.path.empty() ? "(top level)" : tracker.path,
+                              ": got ", tracker.token, ", expected a finite number (it is out of the "
+                              "range of a double)");
+        throw input_error(file.string(), ": malformed JSON: ", e.what());
     }
     return parse_scene(document, file, file.parent_path());
 }
@@ -398,11 +522,11 @@ Camera frame_bounding_sphere(const glm::dvec3& centre, double radius, double asp
     radius = radius > 0 ? radius : 1;
     double half_fovy = glm::radians(c.fovy_deg) / 2;
     double half_fovx = std::atan(std::tan(half_fovy) * aspect);
-    double distance = radius / std::sin(std::min(half_fovy, half_fovx)) * 1.05;
+    double distance = radius / std::sin(std::min(half_fovy, half_fovx)) * 1.1;
     c.target = centre;
     c.eye = centre + glm::dvec3(0, 0, distance);
-    c.near_plane = std::max(distance - radius * 1.5, distance * 1e-3);
-    c.far_plane = distance + radius * 1.5;
+    c.near_plane = std::max(distance - 2 * radius, distance * 1e-3);
+    c.far_plane = distance + 2 * radius;
     return c;
 }
 

@@ -48,6 +48,9 @@ enum class WrapMode { Repeat, Clamp };
 enum class FilterMode { Linear, Nearest };
 enum class TextureMode { Modulate, Replace };
 enum class CombineMode { Multiply, Add };
+// Where texture coordinates come from: the mesh file, or generated on the host from the
+// object-space position (see host/texture.h, generate_uvs).
+enum class UvMapping { Mesh, Spherical, Planar };
 
 struct Material {
     std::string name = "default";
@@ -56,6 +59,22 @@ struct Material {
     glm::dvec4 kd{0.8, 0.8, 0.8, 0};
     glm::dvec4 ks{0.5, 0.5, 0.5, 0};
     double shininess = 32;
+
+    // Textures (host/texture.h). Paths are resolved against the scene file's folder;
+    // empty means none. modulate: colour = Ke + (ambient + diffuse + specular) * T,
+    // replace: colour = T (unlit), where T = base, or base * second / base + second.
+    // The mask discards fragments where texture2D(mask_map, uv).r >= mask_threshold.
+    std::filesystem::path base_map, second_map, mask_map;
+    CombineMode combine = CombineMode::Multiply; // how second_map joins base_map
+    double mask_threshold = 0.6;
+    TextureMode texture_mode = TextureMode::Modulate;
+    WrapMode wrap = WrapMode::Repeat;     // for every map of the material
+    FilterMode filter = FilterMode::Linear;
+    UvMapping uv = UvMapping::Mesh;
+
+    bool has_texture() const { return !base_map.empty(); } // the kernels sample it
+    bool has_mask() const { return !mask_map.empty(); }    // the rasterizer tests it
+    bool uses_uvs() const { return has_texture() || has_mask(); }
 };
 
 struct Transform {

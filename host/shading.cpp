@@ -1,11 +1,19 @@
 #include "host/shading.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <exception>
+#include <iterator>
 #include <limits>
+#include <thread>
+
+#include <time.h>
 
 #include "host/errors.h"
+#include "host/texture.h"
 
 namespace clshade {
 namespace {
@@ -29,6 +37,30 @@ bool all_zero(const float* v, int n = 4)
     return true;
 }
 
+// Whether a lit term of the model can reach the float range (then the kernels saturate,
+// CLS_SATURATE, kernels/shading_model.h): a bound of Ka*La + sum of att*(Kd*Ld + Ks*Ls)
+// over every material and channel, with N.L and the specular power at most 1 and each
+// point light's attenuation at most 1/kc (unbounded when kc = 0: d -> 0). The texture
+// and emissive steps always saturate, so they do not count here.
+bool may_overflow(const ShadingInputs& in)
+{
+    const double limit = static_cast<double>(std::numeric_limits<float>::max()) / 16; // rounding margin
+    for (const ClsMaterial& m : in.materials)
+        for (int c = 0; c < 4; ++c) {
+            double bound = std::fabs(double(m.ka[c]) * in.frame.ambient_sum[c]);
+            for (const ClsLight& l : in.lights) {
+                const bool unit = l.position[3] == 0 ||
+                                  (l.attenuation[0] == 1 && l.attenuation[1] == 0 && l.attenuation[2] == 0);
+                const double att = unit ? 1.0 : 1.0 / l.attenuation[0]; // inf when kc = 0
+                bound += att * (std::fabs(double(m.kd[c]) * l.diffuse[c]) +
+                                std::fabs(double(m.ks[c]) * l.specular[c]));
+            }
+            if (!(bound <= limit))
+                return true;
+        }
+    return false;
+}
+
 double event_ms(const cl::Event& e)
 {
     cl_ulong start = e.getProfilingInfo<CL_PROFILING_COMMAND_START>();
@@ -46,6 +78,238 @@ float box_distance(const float* c, const float* lo, const float* hi)
     }
     return std::sqrt(d2);
 }
+
+// Runs work(t) for t in [0, threads) on `threads` threads (the caller is thread 0) and
+// rethrows the first exception a worker threw.
+template <typename Work>
+void run_parallel(int threads, Work work)
+{
+    std::vector<std::exception_ptr> errors(threads);
+    auto guarded = [&](int t) {
+        try {
+            work(t);
+        } catch (...) {
+            errors[t] = std::current_exception();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t)
+        pool.emplace_back(guarded, t);
+    guarded(0);
+    for (auto& thread : pool)
+        thread.join();
+    for (auto& e : errors)
+        if (e)
+            std::rethrow_exception(e);
+}
+
+bool finite_bits(float v)
+{
+    uint32_t bits;
+    std::memcpy(&bits, &v, 4);
+    return (bits & 0x7F800000u) != 0x7F800000u;
+}
+
+// The widest chunk the preparation pass handles (PixelShader::set_chunk_pixels).
+constexpr int kMaxChunk = 64;
+
+// What one band of rows of the preparation pass found.
+struct BandScan {
+    std::vector<uint32_t> chunks;
+    size_t covered = 0, invalid = 0;
+};
+
+// The preparation pass over rows [y0, y1): lists the chunks of `chunk` pixels that hold a
+// covered pixel, counts covered and invalid pixels, fills the other chunks of `out` with
+// the background and, when lo/hi are given, grows each light tile's bounds by the
+// positions it shades. Bands start on tile rows, so no two bands share a tile. Only
+// chunks with a covered pixel are looked at pixel by pixel (the uncovered test is one
+// vectorised pass over the material plane).
+void scan_band(const GBuffer& g, size_t material_count, int chunk, int y0, int y1,
+               uint32_t tiles_x, const ClsFrame& frame, uint32_t background_rgba8, Image& out,
+               float* lo, float* hi, BandScan& result)
+{
+    result.chunks.reserve(static_cast<size_t>(y1 - y0) * g.stride / chunk);
+    for (int y = y0; y < y1; ++y) {
+        for (int x0 = 0; x0 < g.stride; x0 += chunk) {
+            const size_t base = g.index(x0, y);
+            const uint32_t* m = &g.material[base];
+            uint32_t all = 0xFFFFFFFFu;
+            for (int k = 0; k < chunk; ++k)
+                all &= m[k];
+            if (all == kNoMaterial) { // no covered pixel (kNoMaterial is all ones)
+                if (out.format == PixelFormat::Rgba8) {
+                    std::fill_n(&out.rgba8[base], chunk, background_rgba8);
+                } else {
+                    std::fill_n(&out.r[base], chunk, frame.background[0]);
+                    std::fill_n(&out.g[base], chunk, frame.background[1]);
+                    std::fill_n(&out.b[base], chunk, frame.background[2]);
+                    std::fill_n(&out.a[base], chunk, frame.background[3]);
+                }
+                continue;
+            }
+            // Branch-free pass over the chunk (simple loops the compiler vectorises):
+            // covered lanes, the largest material index, any non-finite input; pixel by
+            // pixel only when one is bad.
+            uint32_t covered = 0, largest = 0, bad = 0;
+            uint32_t mask[kMaxChunk];
+            for (int k = 0; k < chunk; ++k) {
+                mask[k] = m[k] != kNoMaterial ? 0xFFFFFFFFu : 0u;
+                covered += mask[k] & 1u;
+                const uint32_t id = m[k] & mask[k];
+                largest = largest > id ? largest : id;
+            }
+            for (const AlignedVector<float>* plane : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz}) {
+                uint32_t bits[kMaxChunk];
+                std::memcpy(bits, plane->data() + base, sizeof(uint32_t) * chunk);
+                for (int k = 0; k < chunk; ++k)
+                    bad |= mask[k] & ((bits[k] & 0x7F800000u) == 0x7F800000u ? 1u : 0u);
+            }
+            bool any = covered > 0;
+            if (largest >= material_count || bad) {
+                any = false;
+                covered = 0;
+                for (int k = 0; k < chunk; ++k) {
+                    const size_t i = base + k;
+                    if (m[k] == kNoMaterial)
+                        continue;
+                    if (m[k] >= material_count)
+                        throw input_error("G-buffer pixel (", x0 + k, ", ", y, "): material ", m[k],
+                                          ", expected an index below the scene's ", material_count,
+                                          " materials");
+                    if (!(finite_bits(g.px[i]) && finite_bits(g.py[i]) && finite_bits(g.pz[i]) &&
+                          finite_bits(g.nx[i]) && finite_bits(g.ny[i]) && finite_bits(g.nz[i]))) {
+                        ++result.invalid;
+                        continue;
+                    }
+                    ++covered;
+                    any = true;
+                }
+            }
+            result.covered += covered;
+            if (any && lo != nullptr) {
+                // Grow the light tile's bounds by the chunk's valid positions (a chunk lies
+                // in one tile: 16 divides the tile side).
+                const size_t t = (static_cast<size_t>(y / kLightTile) * tiles_x +
+                                  static_cast<size_t>(x0 / kLightTile)) * 3;
+                for (int k = 0; k < chunk; ++k) {
+                    const size_t i = base + k;
+                    const float p[3] = {g.px[i], g.py[i], g.pz[i]};
+                    const bool valid = m[k] != kNoMaterial && finite_bits(p[0]) && finite_bits(p[1]) &&
+                                       finite_bits(p[2]) && finite_bits(g.nx[i]) &&
+                                       finite_bits(g.ny[i]) && finite_bits(g.nz[i]);
+                    if (!valid)
+                        continue;
+                    for (int a = 0; a < 3; ++a) {
+                        lo[t + a] = std::min(lo[t + a], p[a]);
+                        hi[t + a] = std::max(hi[t + a], p[a]);
+                    }
+                }
+            }
+            if (any) {
+                result.chunks.push_back(static_cast<uint32_t>(base));
+            } else if (out.format == PixelFormat::Rgba8) {
+                // Only invalid pixels: the kernel is not asked, the host writes them.
+                std::fill_n(&out.rgba8[base], chunk, background_rgba8);
+            } else {
+                std::fill_n(&out.r[base], chunk, frame.background[0]);
+                std::fill_n(&out.g[base], chunk, frame.background[1]);
+                std::fill_n(&out.b[base], chunk, frame.background[2]);
+                std::fill_n(&out.a[base], chunk, frame.background[3]);
+            }
+        }
+    }
+}
+
+// Lights per tile (tiled deferred shading). A light goes into a tile's list when it is
+// directional, has no finite range, or its range reaches the tile's box of shaded
+// positions. Lights are first culled against blocks of kBlock x kBlock tiles, so the
+// per-tile test only sees the few lights near the block; blocks rows are shared by the
+// threads. offsets gets tiles + 1 entries, indices the lists in tile order.
+void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<float>& lo,
+                       const std::vector<float>& hi, uint32_t tiles_x, uint32_t tiles_y,
+                       int threads, std::vector<uint32_t>& offsets, std::vector<uint32_t>& indices)
+{
+    constexpr uint32_t kBlock = 8;
+    const uint32_t blocks_x = (tiles_x + kBlock - 1) / kBlock;
+    const uint32_t blocks_y = (tiles_y + kBlock - 1) / kBlock;
+    std::vector<uint32_t> always; // directional lights and lights without a range
+    for (uint32_t i = 0; i < lights.size(); ++i)
+        if (lights[i].position[3] == 0 || !std::isfinite(lights[i].attenuation[3]))
+            always.push_back(i);
+    struct BlockRow {
+        std::vector<uint32_t> counts;  // per tile of the block row, row-major
+        std::vector<uint32_t> indices; // the lists in the same order
+    };
+    std::vector<BlockRow> rows(blocks_y);
+    std::atomic<uint32_t> next{0};
+    run_parallel(threads, [&](int) {
+        std::vector<uint32_t> candidates;
+        std::vector<std::vector<uint32_t>> block_lights(blocks_x);
+        for (uint32_t by = next++; by < blocks_y; by = next++) {
+            const uint32_t ty0 = by * kBlock, ty1 = std::min(tiles_y, ty0 + kBlock);
+            // The block's bounds, then the lights that reach them.
+            for (uint32_t bx = 0; bx < blocks_x; ++bx) {
+                float blo[3] = {INFINITY, INFINITY, INFINITY}, bhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+                const uint32_t tx0 = bx * kBlock, tx1 = std::min(tiles_x, tx0 + kBlock);
+                for (uint32_t ty = ty0; ty < ty1; ++ty)
+                    for (uint32_t tx = tx0; tx < tx1; ++tx)
+                        for (int a = 0; a < 3; ++a) {
+                            const size_t t = (static_cast<size_t>(ty) * tiles_x + tx) * 3 + a;
+                            blo[a] = std::min(blo[a], lo[t]);
+                            bhi[a] = std::max(bhi[a], hi[t]);
+                        }
+                block_lights[bx].clear();
+                if (blo[0] > bhi[0])
+                    continue; // nothing shaded in the block
+                for (uint32_t i = 0; i < lights.size(); ++i) {
+                    const ClsLight& l = lights[i];
+                    if (l.position[3] != 0 && std::isfinite(l.attenuation[3]) &&
+                        box_distance(l.position, blo, bhi) <= l.attenuation[3])
+                        block_lights[bx].push_back(i);
+                }
+            }
+            BlockRow& row = rows[by];
+            row.counts.assign(static_cast<size_t>(ty1 - ty0) * tiles_x, 0);
+            row.indices.clear();
+            for (uint32_t ty = ty0; ty < ty1; ++ty)
+                for (uint32_t tx = 0; tx < tiles_x; ++tx) {
+                    const size_t t = static_cast<size_t>(ty) * tiles_x + tx;
+                    if (!(lo[3 * t] <= hi[3 * t]))
+                        continue; // nothing shaded in the tile
+                    const size_t before = row.indices.size();
+                    // Merge the always-on lights and the block's candidates in index order.
+                    candidates.clear();
+                    for (uint32_t i : block_lights[tx / kBlock])
+                        if (box_distance(lights[i].position, &lo[3 * t], &hi[3 * t]) <=
+                            lights[i].attenuation[3])
+                            candidates.push_back(i);
+                    std::merge(always.begin(), always.end(), candidates.begin(), candidates.end(),
+                               std::back_inserter(row.indices));
+                    row.counts[static_cast<size_t>(ty - ty0) * tiles_x + tx] =
+                        static_cast<uint32_t>(row.indices.size() - before);
+                }
+        }
+    });
+    offsets.assign(1, 0);
+    offsets.reserve(static_cast<size_t>(tiles_x) * tiles_y + 1);
+    indices.clear();
+    for (const BlockRow& row : rows) {
+        for (uint32_t c : row.counts)
+            offsets.push_back(offsets.back() + c);
+        indices.insert(indices.end(), row.indices.begin(), row.indices.end());
+    }
+}
+
+// CPU time of the whole process (every thread, PoCL's workers included), in ms.
+double process_cpu_ms()
+{
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+int worker_threads() { return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u)); }
 
 } // namespace
 
@@ -146,10 +410,16 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
     std::string o = "-cl-std=CL1.2";
     if (in.precision == Precision::Double)
         o += " -DCLS_DOUBLE";
+    // Fast: reassociation and contraction (-cl-unsafe-math-optimizations, which includes
+    // -cl-mad-enable and -cl-no-signed-zeros), rsqrt in normalise. Not -cl-fast-relaxed-math:
+    // its finite-math-only drops the Inf handling, so saturated terms come out Inf or NaN
+    // (README, "Accuracy", for the measurements).
     if (in.precision == Precision::Fast)
-        o += " -DCLS_FAST -cl-mad-enable -cl-no-signed-zeros";
+        o += " -DCLS_FAST -cl-unsafe-math-optimizations";
     if (in.power == PowerFormula::Naive)
         o += " -DCLS_POWER_NAIVE";
+    if (may_overflow(in))
+        o += " -DCLS_SATURATE";
     if (!emissive)
         o += " -DCLS_NO_EMISSIVE";
     if (!specular_material || !specular_light)
@@ -164,6 +434,7 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
         o += " -DCLS_LIGHT_LISTS";
     if (float_output)
         o += " -DCLS_OUTPUT_FLOAT";
+    o += texture_variant_options(in.textures.get()); // textures: host/texture.cpp
     return o;
 }
 
@@ -201,68 +472,37 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         lo.assign(tiles * 3, std::numeric_limits<float>::infinity());
         hi.assign(tiles * 3, -std::numeric_limits<float>::infinity());
     }
-    chunks_.clear();
     uint32_t background_rgba8 = 0;
     for (int c = 0; c < 4; ++c) {
         float v = std::fmin(std::fmax(frame.background[c], 0.0f), 1.0f);
         background_rgba8 |= static_cast<uint32_t>(std::nearbyint(v * 255.0f)) << (8 * c);
     }
-    for (int y = 0; y < g.height; ++y) {
-        for (int x0 = 0; x0 < g.stride; x0 += kChunk) {
-            const size_t base = g.index(x0, y);
-            bool any = false;
-            for (int k = 0; k < kChunk; ++k) {
-                const size_t i = base + k;
-                if (!g.covered(i))
-                    continue;
-                if (g.material[i] >= inputs.materials.size())
-                    throw input_error("G-buffer pixel (", x0 + k, ", ", y, "): material ", g.material[i],
-                                      ", expected an index below the scene's ", inputs.materials.size(),
-                                      " materials");
-                if (!(std::isfinite(g.px[i]) && std::isfinite(g.py[i]) && std::isfinite(g.pz[i]) &&
-                      std::isfinite(g.nx[i]) && std::isfinite(g.ny[i]) && std::isfinite(g.nz[i]))) {
-                    ++stats.pixels_invalid;
-                    continue;
-                }
-                ++stats.pixels_covered;
-                any = true;
-                if (lists) {
-                    float* l = &lo[((y / kLightTile) * frame.tiles_x + (x0 + k) / kLightTile) * 3];
-                    float* h = &hi[((y / kLightTile) * frame.tiles_x + (x0 + k) / kLightTile) * 3];
-                    const float p[3] = {g.px[i], g.py[i], g.pz[i]};
-                    for (int a = 0; a < 3; ++a) {
-                        l[a] = std::min(l[a], p[a]);
-                        h[a] = std::max(h[a], p[a]);
-                    }
-                }
-            }
-            if (any) {
-                chunks_.push_back(static_cast<uint32_t>(base));
-            } else if (out.format == PixelFormat::Rgba8) {
-                std::fill_n(&out.rgba8[base], kChunk, background_rgba8);
-            } else {
-                std::fill_n(&out.r[base], kChunk, frame.background[0]);
-                std::fill_n(&out.g[base], kChunk, frame.background[1]);
-                std::fill_n(&out.b[base], kChunk, frame.background[2]);
-                std::fill_n(&out.a[base], kChunk, frame.background[3]);
-            }
-        }
+    // Chunks wider than the kernel's 16 lanes (a benchmark knob) need rows that they
+    // divide and no light lists (a chunk must lie in one light tile).
+    const bool wide = chunk_pixels_ > kChunk && chunk_pixels_ <= kMaxChunk &&
+                      g.stride % chunk_pixels_ == 0 && !lists;
+    const int chunk = wide ? chunk_pixels_ : kChunk;
+    stats.chunk_pixels = chunk;
+    // Bands of whole tile rows, one per thread.
+    const int threads = std::min<int>(worker_threads(), static_cast<int>(tiles_y));
+    std::vector<BandScan> bands(std::max(threads, 1));
+    run_parallel(threads, [&](int t) {
+        const int y0 = static_cast<int>(tiles_y * t / threads) * kLightTile;
+        const int y1 = std::min(g.height, static_cast<int>(tiles_y * (t + 1) / threads) * kLightTile);
+        scan_band(g, inputs.materials.size(), chunk, y0, y1, frame.tiles_x, frame, background_rgba8,
+                  out, lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, bands[t]);
+    });
+    chunks_.clear();
+    for (const BandScan& b : bands) {
+        chunks_.insert(chunks_.end(), b.chunks.begin(), b.chunks.end());
+        stats.pixels_covered += b.covered;
+        stats.pixels_invalid += b.invalid;
     }
+    stats.scan_ms = elapsed_ms(start);
     tile_offsets_.assign(1, 0);
     tile_lights_.clear();
-    if (lists) {
-        for (size_t t = 0; t < tiles; ++t) {
-            if (lo[3 * t] <= hi[3 * t]) {
-                for (uint32_t i = 0; i < lights.size(); ++i) {
-                    const ClsLight& l = lights[i];
-                    if (l.position[3] == 0 || !std::isfinite(l.attenuation[3]) ||
-                        box_distance(l.position, &lo[3 * t], &hi[3 * t]) <= l.attenuation[3])
-                        tile_lights_.push_back(i);
-                }
-            }
-            tile_offsets_.push_back(static_cast<uint32_t>(tile_lights_.size()));
-        }
-    }
+    if (lists)
+        build_light_lists(lights, lo, hi, frame.tiles_x, tiles_y, threads, tile_offsets_, tile_lights_);
     stats.light_pairs = tile_lights_.size();
     if (tile_lights_.empty())
         tile_lights_.push_back(0); // OpenCL buffers may not be empty
@@ -271,6 +511,15 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
 
     const bool float_output = out.format == PixelFormat::Float;
     stats.variant = variant_options(inputs, float_output, lists);
+    if (chunk != kChunk)
+        stats.variant += " -DCLS_CHUNK=" + std::to_string(chunk);
+    if (!skip_terms_)
+        for (const char* flag : {" -DCLS_NO_EMISSIVE", " -DCLS_NO_SPECULAR", " -DCLS_NO_ATTENUATION",
+                                 " -DCLS_NO_RANGE", " -DCLS_SINGLE_MATERIAL"}) {
+            const size_t at = stats.variant.find(flag);
+            if (at != std::string::npos)
+                stats.variant.erase(at, std::strlen(flag));
+        }
     if (inputs.precision == Precision::Double && !runtime_.device().fp64)
         throw input_error("precision \"double\": the device ", runtime_.device().name,
                           " has no cl_khr_fp64, expected a device with double precision");
@@ -320,24 +569,80 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
             }
             for (auto& b : outputs)
                 kernel.setArg(arg++, b);
+            // Textures (issue 4): the arguments after the outputs, see host/texture.cpp.
+            if (kernel_samples_textures(inputs.textures.get()))
+                set_texture_kernel_args(kernel, arg, ctx, g, *inputs.textures, keep);
             // A fixed local size: every new local size costs PoCL a compile at first launch.
-            constexpr size_t kLocal = 8;
-            const size_t global = (chunks_.size() + kLocal - 1) / kLocal * kLocal;
+            const size_t local = static_cast<size_t>(local_size_);
+            const size_t global = (chunks_.size() + local - 1) / local * local;
             cl::Event done;
+            const double cpu_before = process_cpu_ms();
             runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global),
-                                                  cl::NDRange(kLocal), nullptr, &done);
+                                                  cl::NDRange(local), nullptr, &done);
             // Map and unmap to make the host copy current (zero-copy on PoCL).
             for (auto& b : outputs) {
                 void* p = runtime_.queue().enqueueMapBuffer(b, CL_TRUE, CL_MAP_READ, 0, plane);
                 runtime_.queue().enqueueUnmapMemObject(b, p);
             }
             runtime_.queue().finish();
+            stats.kernel_cpu_ms = process_cpu_ms() - cpu_before;
             stats.kernel_ms = event_ms(done);
             return 0;
         });
     }
     stats.total_ms = elapsed_ms(start);
     return stats;
+}
+
+double PixelShader::copy_kernel_ms(const GBuffer& g, Image& out, int chunk_pixels, double* cpu_ms)
+{
+    CLS_CHECK(out.width == g.width && out.height == g.height && out.stride == g.stride);
+    if (chunks_.empty())
+        return 0;
+    const bool float_output = out.format == PixelFormat::Float;
+    std::string options = "-cl-std=CL1.2";
+    if (float_output)
+        options += " -DCLS_OUTPUT_FLOAT";
+    if (chunk_pixels != kChunk)
+        options += " -DCLS_CHUNK=" + std::to_string(chunk_pixels);
+    cl::Kernel kernel = runtime_.kernel("copy_gbuffer.cl", "copy_gbuffer", options);
+    return cl_call("running copy_gbuffer", [&] {
+        cl::Context& ctx = runtime_.context();
+        auto wrap = [&](const void* data, size_t bytes, cl_mem_flags flags) {
+            return cl::Buffer(ctx, flags | CL_MEM_USE_HOST_PTR, bytes, const_cast<void*>(data));
+        };
+        const size_t plane = g.plane_size() * sizeof(float);
+        std::vector<cl::Buffer> keep;
+        int arg = 0;
+        for (const AlignedVector<float>* p : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz}) {
+            keep.push_back(wrap(p->data(), plane, CL_MEM_READ_ONLY));
+            kernel.setArg(arg++, keep.back());
+        }
+        keep.push_back(wrap(g.material.data(), plane, CL_MEM_READ_ONLY));
+        kernel.setArg(arg++, keep.back());
+        keep.push_back(wrap(chunks_.data(), chunks_.size() * 4, CL_MEM_READ_ONLY));
+        kernel.setArg(arg++, keep.back());
+        kernel.setArg(arg++, static_cast<cl_uint>(chunks_.size()));
+        std::vector<cl::Buffer> outputs;
+        if (float_output) {
+            for (AlignedVector<float>* p : {&out.r, &out.g, &out.b, &out.a})
+                outputs.push_back(wrap(p->data(), plane, CL_MEM_WRITE_ONLY));
+        } else {
+            outputs.push_back(wrap(out.rgba8.data(), plane, CL_MEM_WRITE_ONLY));
+        }
+        for (auto& b : outputs)
+            kernel.setArg(arg++, b);
+        const size_t local = static_cast<size_t>(local_size_);
+        const size_t global = (chunks_.size() + local - 1) / local * local;
+        cl::Event done;
+        const double cpu_before = process_cpu_ms();
+        runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global),
+                                              cl::NDRange(local), nullptr, &done);
+        runtime_.queue().finish();
+        if (cpu_ms != nullptr)
+            *cpu_ms = process_cpu_ms() - cpu_before;
+        return event_ms(done);
+    });
 }
 
 } // namespace clshade

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,8 @@
 #include "kernels/shading_model.h"
 
 namespace clshade {
+
+struct SceneTextures; // host/texture.h
 
 static_assert(sizeof(ClsLight) == 64, "ClsLight must match the OpenCL layout");
 static_assert(sizeof(ClsMaterial) == 80, "ClsMaterial must match the OpenCL layout");
@@ -34,6 +37,8 @@ struct ShadingInputs {
     double light_cutoff = 0;            // skip lights where they cannot exceed this
     Precision precision = Precision::Precise;
     PowerFormula power = PowerFormula::Stable;
+    // The materials' textures (host/texture.h, load_scene_textures); null without any.
+    std::shared_ptr<const SceneTextures> textures;
 };
 
 // Builds the inputs from a scene: lights resolved into the shading space (`view` is the
@@ -58,8 +63,13 @@ struct ShadeStats {
     size_t light_pairs = 0;    // sum over tiles of lights in the tile's list
     bool light_lists = false;
     std::string variant;       // build options of the kernel
-    double prepare_ms = 0;     // host: chunk list, background fill, light lists
+    int chunk_pixels = kChunk; // pixels per work-item
+    double scan_ms = 0;        // host: chunk list, counts, background fill, tile bounds
+    double prepare_ms = 0;     // host: scan_ms and the light lists
     double kernel_ms = 0;      // device time of the shading kernel (profiling events)
+    // CPU time of every thread of the process during the launch: on a CPU device, the
+    // work the kernel did, which a loaded machine inflates far less than kernel_ms.
+    double kernel_cpu_ms = 0;
     double total_ms = 0;       // wall time of the whole call
 };
 
@@ -76,9 +86,28 @@ public:
     // effective range and there is more than one light). For benchmarks.
     void set_light_lists(int mode) { light_lists_mode_ = mode; }
 
+    // Kernel shape knobs for benchmarks: the OpenCL local size (default 8) and the pixels
+    // per work-item (16, or 32 where the rows are a multiple of it and light lists are
+    // off; each part of 16 lanes is shaded in turn). Each new value builds a new variant.
+    void set_local_size(int local) { local_size_ = local; }
+    // false: build the full kernel (every term, per-pixel materials) whatever the scene
+    // needs, for tests and benchmarks that compare it with the skipped-term variants.
+    void set_skip_terms(bool skip) { skip_terms_ = skip; }
+    void set_chunk_pixels(int pixels) { chunk_pixels_ = pixels; }
+
+    // Device time (ms) of kernels/copy_gbuffer.cl, the memory-bound yardstick: it reads
+    // the same G-buffer planes over the chunks of the last shade() call (same G-buffer)
+    // and writes `out` in its format (as shade left it); no lighting.
+    // *cpu_ms, when given, receives the CPU time the launch took (see kernel_cpu_ms).
+    double copy_kernel_ms(const GBuffer& gbuffer, Image& out, int chunk_pixels = kChunk,
+                          double* cpu_ms = nullptr);
+
 private:
     OpenClRuntime& runtime_;
     int light_lists_mode_ = -1; // -1 automatic, 0 off, 1 on
+    int local_size_ = 8;
+    int chunk_pixels_ = kChunk;
+    bool skip_terms_ = true;
     std::vector<uint32_t> chunks_;
     std::vector<uint32_t> tile_offsets_, tile_lights_;
 };

@@ -11,10 +11,15 @@
  *   CLS_DOUBLE            lanes in double (device-side reference), else float
  *   CLS_FAST              cheaper formulations (precision "fast")
  *   CLS_POWER_NAIVE       textbook pow(max(R.V, 0), n), for the accuracy benchmark
+ *   CLS_SATURATE          terms can reach the float range: clamp them (shading_model.h)
  *   CLS_NO_SPECULAR, CLS_NO_ATTENUATION, CLS_NO_RANGE, CLS_NO_EMISSIVE: skipped terms
  *   CLS_SINGLE_MATERIAL   every covered pixel uses material 0
  *   CLS_LIGHT_LISTS       per-tile light lists (tiled light culling)
  *   CLS_OUTPUT_FLOAT      four float planes instead of packed RGBA8
+ *   CLS_TEXTURES          materials sample textures (base_map, kernels/texture_sampling.h);
+ *                         CLS_TEX_SECOND: some material has a second_map
+ *   CLS_OUTPUT_DOUBLE     with CLS_DOUBLE and CLS_OUTPUT_FLOAT: the planes hold doubles
+ *                         (the double mode's check against the host reference)
  */
 #ifdef CLS_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -27,7 +32,12 @@
 #define CLS_UINTV uint8
 #define CLS_MASK_OF_INT(x) convert_long8(x)
 #define CLS_INT_OF_MASK(x) convert_int8(x)
+#ifdef CLS_OUTPUT_DOUBLE
+#define CLS_OUT_T double
+#define CLS_STORE_FLOAT(v, p) vstore8((v), 0, (p))
+#else
 #define CLS_STORE_FLOAT(v, p) vstore8(convert_float8(v), 0, (p))
+#endif
 #define CLS_STORE_UINT(v, p) vstore8((v), 0, (p))
 #else
 #define CLS_REAL float16
@@ -44,8 +54,17 @@
 #endif
 
 #include "shading_model.h"
+#ifdef CLS_TEXTURES
+#include "texture_sampling.h"
+#endif
 
-#define CLS_CHUNK 16
+#ifndef CLS_OUT_T
+#define CLS_OUT_T float
+#endif
+
+#ifndef CLS_CHUNK
+#define CLS_CHUNK 16 /* pixels per work-item: a multiple of CLS_LANES (host: set_chunk_pixels) */
+#endif
 #define CLS_TILE 16
 
 /* The material of every lane: broadcast when the lanes share one (the common case, and
@@ -101,12 +120,22 @@ CLS_INLINE CLS_UINTV pack_rgba8(ClsColour c)
     CLS_REAL zero = (CLS_REAL)(0), one = (CLS_REAL)(1), scale = (CLS_REAL)(255);
 #ifdef CLS_DOUBLE
 #define CLS_TO_BYTE(x) convert_uint8_sat_rte(clamp((x), zero, one) * scale)
-#else
-#define CLS_TO_BYTE(x) convert_uint16_sat_rte(clamp((x), zero, one) * scale)
-#endif
     return CLS_TO_BYTE(c.r) | (CLS_TO_BYTE(c.g) << 8) | (CLS_TO_BYTE(c.b) << 16) |
            (CLS_TO_BYTE(c.a) << 24);
 #undef CLS_TO_BYTE
+#else
+    /* PoCL 3.1 does not vectorise convert_uint16_sat_rte (64 scalar conversions a chunk).
+     * The same rounding from float operations: for v in [0, 255], v + 2^23 rounds v to the
+     * nearest integer, ties to even (the float's unit in the last place is 1 there), and
+     * leaves it in the low mantissa bits. v is its own statement, so no FMA contracts the
+     * product into the sum. clamp sends NaN to 0, as the conversion does. */
+    CLS_REAL r = clamp(c.r, zero, one) * scale, g = clamp(c.g, zero, one) * scale;
+    CLS_REAL b = clamp(c.b, zero, one) * scale, a = clamp(c.a, zero, one) * scale;
+    const CLS_REAL magic = (CLS_REAL)(8388608.0f);
+    CLS_UINTV byte = (CLS_UINTV)(0xFFu);
+    return (as_uint16(r + magic) & byte) | ((as_uint16(g + magic) & byte) << 8) |
+           ((as_uint16(b + magic) & byte) << 16) | ((as_uint16(a + magic) & byte) << 24);
+#endif
 }
 #endif
 
@@ -119,10 +148,15 @@ __kernel void shade_pixels(__global const ClsFrame* frame, __global const ClsMat
                            __global const uint* tile_light_offsets,
                            __global const uint* tile_light_indices,
 #ifdef CLS_OUTPUT_FLOAT
-                           __global float* out_r, __global float* out_g, __global float* out_b,
-                           __global float* out_a
+                           __global CLS_OUT_T* out_r, __global CLS_OUT_T* out_g,
+                           __global CLS_OUT_T* out_b, __global CLS_OUT_T* out_a
 #else
                            __global uint* out_rgba8
+#endif
+#ifdef CLS_TEXTURES
+                           , __global const float* tex_u, __global const float* tex_v,
+                           __global const ClsMaterialTextures* material_textures,
+                           __global const CLS_TEXEL_T* texels
 #endif
 )
 {
@@ -156,16 +190,46 @@ __kernel void shade_pixels(__global const ClsFrame* frame, __global const ClsMat
         for (uint i = first_light; i < end_light; ++i) {
 #ifdef CLS_LIGHT_LISTS
             __global const ClsLight* light = &lights[tile_light_indices[i]];
+            /* A listed point light that reaches none of the chunk's lanes adds nothing: skip
+             * it (a branch uniform over the work-item). The squared test is widened by
+             * 1e-4 so that it never drops a lane the model's own range test keeps. */
+            if (light->position[3] != 0.0f) {
+                CLS_REAL dx = (CLS_SCALAR)light->position[0] - p.x;
+                CLS_REAL dy = (CLS_SCALAR)light->position[1] - p.y;
+                CLS_REAL dz = (CLS_SCALAR)light->position[2] - p.z;
+                CLS_SCALAR r = light->attenuation[3];
+                if (!any(dx * dx + dy * dy + dz * dz <= (CLS_REAL)(r * r * (CLS_SCALAR)1.0001)))
+                    continue;
+            }
 #else
             __global const ClsLight* light = &lights[i];
 #endif
             cls_add_light(&lit, &s, &m, light);
         }
+#ifdef CLS_TEXTURES
+        /* The texture colour per lane (kernels/texture_sampling.h). */
+        CLS_MASK replace;
+#ifdef CLS_SINGLE_MATERIAL
+        CLS_UINTV tex_ids = (CLS_UINTV)(0);
+#else
+        CLS_UINTV tex_ids = min(ids, (CLS_UINTV)(frame->material_count - 1));
+#endif
+        ClsColour tex = cls_texture_lanes(texels, material_textures, tex_ids, CLS_LOAD(tex_u, base),
+                                          CLS_LOAD(tex_v, base), &replace);
+#else
         ClsColour tex = {(CLS_REAL)(1), (CLS_REAL)(1), (CLS_REAL)(1), (CLS_REAL)(1)};
+#endif
 #ifdef CLS_NO_EMISSIVE
         m.ke.r = m.ke.g = m.ke.b = m.ke.a = (CLS_REAL)(0);
 #endif
         ClsColour c = cls_combine(&m, frame->ambient_sum, lit, tex);
+#ifdef CLS_TEXTURES
+        /* texture_mode "replace": the texture colour, unlit. */
+        c.r = select(c.r, tex.r, replace);
+        c.g = select(c.g, tex.g, replace);
+        c.b = select(c.b, tex.b, replace);
+        c.a = select(c.a, tex.a, replace);
+#endif
 
         ClsColour bg = {(CLS_REAL)(frame->background[0]), (CLS_REAL)(frame->background[1]),
                         (CLS_REAL)(frame->background[2]), (CLS_REAL)(frame->background[3])};

@@ -10,7 +10,8 @@ add_library(clshade_test_support STATIC test_support.cpp)
 target_link_libraries(clshade_test_support PUBLIC clshade_core GTest::gtest clshade_warnings)
 target_compile_definitions(clshade_test_support PUBLIC
   CLSHADE_BINARY="$<TARGET_FILE:clshade>"
-  CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CLSHADE_GLREF_BINARY="$<$<TARGET_EXISTS:clshade-glref>:$<TARGET_FILE:clshade-glref>>")
 
 foreach(tier host kernel cli)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}_*_test.cpp)
@@ -19,6 +20,9 @@ foreach(tier host kernel cli)
     target_link_libraries(${tier}_tests PRIVATE clshade_test_support GTest::gtest_main clshade_warnings)
     if(tier STREQUAL "cli")
       add_dependencies(${tier}_tests clshade)
+      if(TARGET clshade-glref)
+        add_dependencies(${tier}_tests clshade-glref)
+      endif()
     endif()
     gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
   endif()

@@ -36,5 +36,7 @@ int run_command(const std::string& command, std::string* output = nullptr);
 // The clshade executable built with the tests, and the source tree.
 inline const char* clshade_binary() { return CLSHADE_BINARY; }
 inline std::filesystem::path source_dir() { return CLSHADE_SOURCE_DIR; }
+// The independent OpenGL (Mesa llvmpipe) renderer bench/glref; empty when not built.
+inline std::string glref_binary() { return CLSHADE_GLREF_BINARY; }
 
 } // namespace clshade::test

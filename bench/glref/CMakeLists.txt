@@ -48,3 +48,9 @@ target_link_libraries(clshade-glref PRIVATE
   OpenImageIO::OpenImageIO
   glm::glm
   CLI11::CLI11)
+
+# The image agreement tool; only when built inside clshade (it uses clshade_core).
+if(TARGET clshade_core)
+  add_executable(clshade-imgdiff imgdiff.cpp)
+  target_link_libraries(clshade-imgdiff PRIVATE clshade_core CLI11::CLI11 clshade_warnings)
+endif()

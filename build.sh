@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# clshade's set-up, build, demo and test runner for a fresh Debian 12 machine (as root).
+#
+#   bash build.sh demo   install what is missing, build, render meshes/demo.json to demo.png
+#   bash build.sh test   install what is missing, build, run the whole test suite: the unit,
+#                        kernel, CLI and OpenGL-agreement tests, the same suite under
+#                        AddressSanitizer + UndefinedBehaviorSanitizer, and the fuzzers for a
+#                        bounded time each
+#   bash build.sh build  install and build only (build/host/clshade)
+#   bash build.sh bench  install, build and run the benchmark (see bench/README.md)
+set -euo pipefail
+cd "$(dirname "$0")"
+
+# Debian 12 packages clshade builds and tests with.
+packages=(
+  cmake g++ make pkg-config
+  pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
+  libglm-dev libopenmesh-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev
+  libgtest-dev
+  libosmesa6-dev libgl-dev
+  clang libclang-rt-14-dev
+  gnuplot-nox
+)
+
+install_packages() {
+  local missing=()
+  for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "build.sh: installing ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -q
+    apt-get install -y -q --no-install-recommends "${missing[@]}"
+  fi
+}
+
+build() {
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCLSHADE_GLREF=ON > build-configure.log ||
+    { cat build-configure.log; exit 1; }
+  cmake --build build -j"$(nproc)"
+}
+
+case "${1:-}" in
+  demo)
+    install_packages
+    build
+    build/host/clshade render meshes/demo.json -o demo.png --stats demo-stats.json --reference
+    echo "build.sh: wrote $(pwd)/demo.png and demo-stats.json"
+    ;;
+  test)
+    install_packages
+    build
+    echo "build.sh: unit, kernel, CLI and agreement tests"
+    (cd build && ctest --output-on-failure -j2)
+    echo "build.sh: the tests again under AddressSanitizer + UndefinedBehaviorSanitizer"
+    bash tests/run_sanitizers.sh
+    echo "build.sh: fuzzers, ${CLSHADE_FUZZ_SECONDS:-30} s each"
+    bash fuzz/run_fuzzers.sh
+    ;;
+  build)
+    install_packages
+    build
+    ;;
+  bench)
+    install_packages
+    build
+    bash bench/run.sh build bench/results
+    ;;
+  *)
+    echo "usage: bash build.sh demo|test|build|bench" >&2
+    exit 1
+    ;;
+esac

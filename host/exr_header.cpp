@@ -1,0 +1,210 @@
+#include "host/exr_header.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "host/errors.h"
+
+namespace clshade {
+namespace {
+
+// The fields of one part's header that decide what opening it allocates.
+struct Part {
+    bool has_window = false;
+    int64_t x0 = 0, y0 = 0, x1 = -1, y1 = -1; // dataWindow, inclusive
+    int compression = 0;
+    bool has_tiles = false;
+    uint32_t tile_x = 0, tile_y = 0;
+    int64_t chunk_count = -1; // multi-part files state it
+    int channels = 0;
+    std::string type; // multi-part: scanlineimage, tiledimage, deepscanline, deeptile
+};
+
+// Scanlines per chunk of each compression (OpenEXR's Compression enum); unknown values
+// get the largest, which gives the smallest (safe) lower bound on the chunk count.
+int lines_per_chunk(int compression)
+{
+    static const int kLines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+    return compression >= 0 && compression < 10 ? kLines[compression] : 256;
+}
+
+class Reader {
+public:
+    Reader(const std::filesystem::path& file, uint64_t size) : in_(file, std::ios::binary), name_(file.string()), size_(size)
+    {
+        if (!in_)
+            throw input_error(name_, ": cannot read the file");
+    }
+
+    uint64_t position() { return static_cast<uint64_t>(in_.tellg()); }
+    uint64_t remaining() { return size_ - std::min(size_, position()); }
+
+    [[noreturn]] void fail(const std::string& what) const
+    {
+        throw input_error(name_, ": not a readable OpenEXR file: ", what);
+    }
+
+    void read(void* out, size_t n, const char* what)
+    {
+        if (!in_.read(static_cast<char*>(out), static_cast<std::streamsize>(n)))
+            fail(std::string("the file ends inside the header (") + what + ")");
+    }
+
+    int32_t i32(const char* what)
+    {
+        unsigned char b[4];
+        read(b, 4, what);
+        return static_cast<int32_t>(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+    }
+
+    // A null-terminated name of at most 255 characters (OpenEXR's long-name limit).
+    std::string name(const char* what)
+    {
+        std::string s;
+        for (;;) {
+            char c;
+            read(&c, 1, what);
+            if (c == '\0')
+                return s;
+            if (s.size() == 255)
+                fail(std::string(what) + " longer than 255 characters");
+            s += c;
+        }
+    }
+
+    void skip(uint64_t n) { in_.seekg(static_cast<std::streamoff>(n), std::ios::cur); }
+
+private:
+    std::ifstream in_;
+    std::string name_;
+    uint64_t size_;
+};
+
+// Reads one header's attributes up to the null byte that ends it.
+Part read_part(Reader& r, const std::string& first_name)
+{
+    Part p;
+    std::string name = first_name;
+    while (!name.empty()) {
+        const std::string type = r.name("attribute type");
+        const int32_t size = r.i32("attribute size");
+        if (size < 0 || static_cast<uint64_t>(size) > r.remaining())
+            r.fail("attribute \"" + name + "\" (" + type + ") claims " + std::to_string(size) + " bytes, but only " +
+                   std::to_string(r.remaining()) + " follow");
+        const uint64_t end = r.position() + static_cast<uint64_t>(size);
+        if (name == "dataWindow" && type == "box2i" && size == 16) {
+            p.has_window = true;
+            p.x0 = r.i32("dataWindow");
+            p.y0 = r.i32("dataWindow");
+            p.x1 = r.i32("dataWindow");
+            p.y1 = r.i32("dataWindow");
+        } else if (name == "compression" && type == "compression" && size == 1) {
+            unsigned char c;
+            r.read(&c, 1, "compression");
+            p.compression = c;
+        } else if (name == "tiles" && type == "tiledesc" && size == 9) {
+            p.has_tiles = true;
+            p.tile_x = static_cast<uint32_t>(r.i32("tiles"));
+            p.tile_y = static_cast<uint32_t>(r.i32("tiles"));
+        } else if (name == "chunkCount" && type == "int" && size == 4) {
+            p.chunk_count = r.i32("chunkCount");
+        } else if (name == "type" && type == "string" && size <= 64) {
+            p.type.resize(static_cast<size_t>(size));
+            r.read(p.type.data(), p.type.size(), "type");
+        } else if (name == "channels" && type == "chlist") {
+            // Entries: name, pixel type (4), pLinear (1), reserved (3), x and y sampling (8).
+            uint64_t left = static_cast<uint64_t>(size);
+            while (left > 0) {
+                const std::string channel = r.name("channel name");
+                left -= std::min<uint64_t>(left, channel.size() + 1);
+                if (channel.empty())
+                    break;
+                if (left < 16)
+                    r.fail("channel \"" + channel + "\" is cut short");
+                r.skip(16);
+                left -= 16;
+                ++p.channels;
+            }
+        }
+        r.skip(end - std::min(end, r.position())); // to the next attribute, whatever was read
+        if (r.position() != end)
+            r.fail("attribute \"" + name + "\" is longer than its stated size");
+        name = r.name("attribute name");
+    }
+    return p;
+}
+
+} // namespace
+
+ExrClaim inspect_exr_header(const std::filesystem::path& file, int max_side)
+{
+    std::error_code ec;
+    const uint64_t size = std::filesystem::file_size(file, ec);
+    if (ec)
+        throw input_error(file.string(), ": cannot read the file (", ec.message(), ")");
+    Reader r(file, size);
+    unsigned char magic[4];
+    r.read(magic, 4, "magic number");
+    if (std::memcmp(magic, "\x76\x2f\x31\x01", 4) != 0)
+        r.fail("no OpenEXR magic number");
+    const uint32_t version = static_cast<uint32_t>(r.i32("version"));
+    ExrClaim claim;
+    claim.tiled = (version & 0x200) != 0;
+    claim.deep = (version & 0x800) != 0;
+    const bool multipart = (version & 0x1000) != 0;
+
+    std::vector<Part> parts;
+    for (;;) {
+        const std::string first = r.name("attribute name");
+        if (first.empty()) {
+            if (parts.empty())
+                r.fail("the header has no attributes");
+            break; // a multi-part file's empty header ends the list
+        }
+        parts.push_back(read_part(r, first));
+        if (!multipart)
+            break;
+    }
+
+    uint64_t chunks = 0; // the offset tables' entries, 8 bytes each in the file
+    for (const Part& p : parts) {
+        if (!p.has_window)
+            r.fail("a header has no dataWindow");
+        const int64_t w = p.x1 - p.x0 + 1, h = p.y1 - p.y0 + 1;
+        if (w < 1 || h < 1 || w > max_side || h > max_side)
+            throw input_error(file.string(), ": the image is ", w, "x", h, ", expected 1 to ", max_side,
+                              " pixels a side");
+        const bool tiled = multipart ? p.type.find("tile") != std::string::npos : claim.tiled;
+        uint64_t count = 0;
+        if (tiled) {
+            if (!p.has_tiles || p.tile_x == 0 || p.tile_y == 0)
+                r.fail("a tiled part without a valid tile size");
+            // The full-resolution level alone; mipmap levels only add to it.
+            count = ((static_cast<uint64_t>(w) + p.tile_x - 1) / p.tile_x) *
+                    ((static_cast<uint64_t>(h) + p.tile_y - 1) / p.tile_y);
+        } else {
+            const uint64_t lines = static_cast<uint64_t>(lines_per_chunk(p.compression));
+            count = (static_cast<uint64_t>(h) + lines - 1) / lines;
+        }
+        if (p.chunk_count >= 0)
+            count = std::max(count, static_cast<uint64_t>(p.chunk_count));
+        else if (multipart)
+            r.fail("a part of a multi-part file has no chunkCount");
+        chunks += count;
+    }
+    if (chunks > r.remaining() / 8)
+        throw input_error(file.string(), ": not a readable OpenEXR file: its header implies ", chunks,
+                          " chunks, but the ", r.remaining(), " bytes after it cannot hold their offsets "
+                          "(truncated or corrupt file)");
+
+    claim.parts = static_cast<int>(parts.size());
+    claim.width = static_cast<int>(parts[0].x1 - parts[0].x0 + 1);
+    claim.height = static_cast<int>(parts[0].y1 - parts[0].y0 + 1);
+    claim.channels = parts[0].channels;
+    return claim;
+}
+
+} // namespace clshade
