@@ -26,3 +26,10 @@ target_link_libraries(precision_bench PRIVATE clshade_core clshade_warnings)
 # `clshade-bench-vertex OUTDIR [--scene SCENE.json]...`.
 add_executable(clshade-bench-vertex vertex_sweep.cpp)
 target_link_libraries(clshade-bench-vertex PRIVATE clshade_core CLI11::CLI11 clshade_warnings)
+
+# Batch throughput and memory (issue 7): `cmake --build BUILD --target batch_bench` runs
+# bench/batch_bench.sh (100 bunny lighting variations at 1080p as one batch against 100
+# renders, and peak RSS of 1000 small jobs against 10).
+add_custom_target(batch_bench
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_bench.sh $<TARGET_FILE:clshade>
+  DEPENDS clshade USES_TERMINAL VERBATIM)

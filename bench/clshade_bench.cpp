@@ -549,6 +549,51 @@ void render_cases(Bench& b, int runs)
     }
 }
 
+// ---- textures: the same textured mesh with and without its texture -------------------------
+
+void texture_cases(Bench& b, int runs)
+{
+    const std::filesystem::path meshes = std::filesystem::path(CLSHADE_SOURCE_DIR) / "../shared/meshes";
+    if (!std::filesystem::exists(meshes / "spot.obj") || !std::filesystem::exists(meshes / "spot_texture.png")) {
+        Row t;
+        t.group = "textures", t.name = "spot 1080p textures on/off", t.note = "skipped: no shared spot mesh";
+        b.add(t);
+        return;
+    }
+    double untextured = NAN;
+    for (bool textured : {false, true}) {
+        nlohmann::json material = {{"name", "spot"}};
+        if (textured)
+            material["base_map"] = (meshes / "spot_texture.png").string();
+        nlohmann::json doc = {{"image", {{"width", 1920}, {"height", 1080}}},
+                              {"materials", {material}},
+                              {"objects", {{{"mesh", (meshes / "spot.obj").string()}, {"material", "spot"}}}}};
+        const Scene scene = parse_scene(doc, "bench:spot.json", meshes);
+        Renderer renderer;
+        RenderRequest request;
+        RenderReport report;
+        renderer.render(scene, request, report); // loads, builds
+        std::vector<double> kernel, shade;
+        for (int i = 0; i < runs; ++i) {
+            renderer.render(scene, request, report);
+            kernel.push_back(report.kernel_ms);
+            shade.push_back(report.shade_ms);
+        }
+        Row r;
+        r.group = "textures";
+        r.name = std::string("spot 1080p texture ") + (textured ? "on" : "off");
+        r.width = 1920, r.height = 1080, r.pixels = report.pixels_covered, r.lights = 1;
+        r.time = summarise(kernel);
+        r.shade_ms = summarise(shade).median;
+        r.variant = report.variant;
+        if (!textured)
+            untextured = r.time.median;
+        else
+            r.note = "x" + fmt(r.time.median / untextured, "%.2f") + " the untextured kernel";
+        b.add(r);
+    }
+}
+
 // ---- child processes: cold starts and peak memory -----------------------------------------
 
 // The bunny of the shared meshes (beside the repository, as bench/glref/scenes names it).
@@ -812,12 +857,14 @@ void write_outputs(const std::vector<Row>& rows, const std::string& dir, const s
         {"many_lights", "64 lights: cutoff, lists",
          [](const Row& r) { return r.group == "cutoff" || (r.group == "lights" && r.lights == 64); }},
     };
+    size_t plotted = 0;
     for (const Family& f : families) {
         std::vector<const Row*> points;
         for (const Row& r : rows)
             if (f.member(r) && std::isfinite(r.rmse) && r.rmse > 0 && std::isfinite(r.time.median))
                 points.push_back(&r);
         std::sort(points.begin(), points.end(), [](auto a, auto b) { return a->time.median < b->time.median; });
+        plotted += points.size();
         std::ofstream all(dir + "/" + f.file + "_points.dat"), front(dir + "/" + f.file + "_front.dat");
         double best = INFINITY;
         for (const Row* r : points) {
@@ -842,6 +889,10 @@ void write_outputs(const std::vector<Row>& rows, const std::string& dir, const s
           "     '" << dir << "/many_lights_front.dat' using 1:2 with linespoints lw 2 pt 4 ps 2.2 lc 2 title '64 lights: Pareto front', \\\n"
           "     '" << dir << "/many_lights_front.dat' using 1:2:3 with labels offset 1,1 left font ',8' notitle\n";
     gp.close();
+    if (plotted == 0) {
+        std::printf("note: no kernel rows with an error in this run: no pareto.png\n");
+        return;
+    }
     int status = 0;
     capture("gnuplot " + dir + "/pareto.gp 2>&1", &status);
     if (status != 0)
@@ -889,13 +940,8 @@ int run(int argc, char** argv)
     kernel_cases(b, quick);
     if (b.wanted("render"))
         render_cases(b, runs);
-    {
-        Row t;
-        t.group = "textures";
-        t.name = "textures on/off";
-        t.note = "not measured yet: waits for the texture kernel path";
-        b.add(t);
-    }
+    if (b.wanted("textures"))
+        texture_cases(b, runs);
     const std::string self = std::filesystem::canonical("/proc/self/exe").string();
     if (b.wanted("cold") || b.wanted("memory"))
         process_cases(b, self);

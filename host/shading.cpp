@@ -524,7 +524,12 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         throw input_error("precision \"double\": the device ", runtime_.device().name,
                           " has no cl_khr_fp64, expected a device with double precision");
     if (!chunks_.empty()) {
-        cl::Kernel kernel = runtime_.kernel("shade_pixels.cl", "shade_pixels", stats.variant);
+        // One kernel object per variant, kept: creating it again costs every frame.
+        auto found = kernels_.find(stats.variant);
+        if (found == kernels_.end())
+            found = kernels_.emplace(stats.variant,
+                                     runtime_.kernel("shade_pixels.cl", "shade_pixels", stats.variant)).first;
+        cl::Kernel& kernel = found->second;
         cl_call("running shade_pixels", [&] {
             cl::Context& ctx = runtime_.context();
             const cl_mem_flags in_flags = CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR;
@@ -580,8 +585,10 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
             runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global),
                                                   cl::NDRange(local), nullptr, &done);
             // Map and unmap to make the host copy current (zero-copy on PoCL).
+            // Non-blocking: the in-order queue runs map and unmap after the kernel, and the
+            // one finish() below waits for all of them.
             for (auto& b : outputs) {
-                void* p = runtime_.queue().enqueueMapBuffer(b, CL_TRUE, CL_MAP_READ, 0, plane);
+                void* p = runtime_.queue().enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0, plane);
                 runtime_.queue().enqueueUnmapMemObject(b, p);
             }
             runtime_.queue().finish();

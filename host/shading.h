@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -108,6 +109,7 @@ private:
     int local_size_ = 8;
     int chunk_pixels_ = kChunk;
     bool skip_terms_ = true;
+    std::map<std::string, cl::Kernel> kernels_; // by build options
     std::vector<uint32_t> chunks_;
     std::vector<uint32_t> tile_offsets_, tile_lights_;
 };

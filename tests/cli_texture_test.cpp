@@ -3,6 +3,8 @@
 // file, exit code 2, no output file).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include <OpenImageIO/imageio.h>
@@ -97,8 +99,8 @@ TEST(TextureCli, GbufferRoundTripKeepsTheTextureCoordinates)
     ASSERT_EQ(x.width, y.width);
     double worst = 0;
     for (size_t i = 0; i < x.r.size(); ++i)
-        worst = std::max({worst, std::fabs(x.r[i] - y.r[i]), std::fabs(x.g[i] - y.g[i]),
-                          std::fabs(x.b[i] - y.b[i])});
+        worst = std::max({worst, double(std::fabs(x.r[i] - y.r[i])), double(std::fabs(x.g[i] - y.g[i])),
+                          double(std::fabs(x.b[i] - y.b[i]))});
     EXPECT_LE(worst, 1e-6);
 }
 
@@ -106,7 +108,9 @@ TEST(TextureCli, MaskedQuadShowsTheBackgroundThroughItsHoles)
 {
     const fs::path dir = make_dir();
     test::write_file(dir / "s.json",
-                     scene_with({{"mask_map", "mask.png"}, {"filter", "nearest"}, {"Ke", {1, 0, 0, 1}}}).dump());
+                     scene_with({{"mask_map", "mask.png"}, {"filter", "nearest"}, {"Ke", {1, 0, 0, 1}},
+                                 {"Ka", {0, 0, 0, 0}}, {"Kd", {0, 0, 0, 0}}, {"Ks", {0, 0, 0, 0}}})
+                         .dump());
     CliRun r = clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string() + " --stats " +
                     (dir / "st.json").string());
     ASSERT_EQ(r.status, 0) << r.output;
@@ -114,13 +118,16 @@ TEST(TextureCli, MaskedQuadShowsTheBackgroundThroughItsHoles)
     EXPECT_EQ(stats["variant"].get<std::string>().find("CLS_TEX"), std::string::npos); // no texture code
     Image image = read_image_float(dir / "out.png");
     // Row 30 crosses the quad (x in [-1, 1] at distance 3, fovy 50: pixels 15.7 to 64.3):
-    // four stripes, the 1st and 3rd kept (lit, red dominant), the 2nd and 4th the background.
+    // four stripes, the 1st and 3rd kept (emissive red), the 2nd and 4th the background.
     auto at = [&](int x) { return image.index(x, 30); };
-    EXPECT_GT(image.r[at(20)], 0.9f);
-    EXPECT_EQ(image.b[at(20)], 0.0f);
-    EXPECT_EQ(image.b[at(34)], 1.0f); // a hole: the background
-    EXPECT_GT(image.r[at(45)], 0.9f);
-    EXPECT_EQ(image.b[at(59)], 1.0f);
+    for (int x : {20, 45}) { // kept
+        EXPECT_EQ(image.r[at(x)], 1.0f) << x;
+        EXPECT_EQ(image.b[at(x)], 0.0f) << x;
+    }
+    for (int x : {34, 59}) { // holes: the background
+        EXPECT_EQ(image.r[at(x)], 0.0f) << x;
+        EXPECT_EQ(image.b[at(x)], 1.0f) << x;
+    }
 }
 
 TEST(TextureCli, DemoScenesRender)

@@ -1,0 +1,27 @@
+#!/bin/sh
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer: configures a
+# build of its own with CLSHADE_SANITIZE=ON, builds it and runs ctest. Any sanitizer
+# report fails the test it happens in (UBSan halts on the first error; LeakSanitizer
+# reports at exit). The clshade processes the CLI tests start inherit the same options.
+#
+#   tests/run_sanitizers.sh [CTEST ARGS...]     e.g. -R Batch, or -L host
+#
+# Environment: CLSHADE_ASAN_BUILD (default build-asan beside tests/), CLSHADE_ASAN_JOBS
+# (parallel build and test jobs, default 2).
+#
+# Suppressions (tests/sanitizer/lsan.supp): only leaks inside the OpenCL ICD loader and
+# PoCL, which keep allocations of the platform for the life of the process; see the
+# file for each entry. Nothing in clshade's own code is suppressed.
+set -eu
+
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+BUILD=${CLSHADE_ASAN_BUILD:-$ROOT/build-asan}
+JOBS=${CLSHADE_ASAN_JOBS:-2}
+
+cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLSHADE_SANITIZE=ON >/dev/null
+cmake --build "$BUILD" -j"$JOBS"
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$ROOT/tests/sanitizer/lsan.supp:print_suppressions=0}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" "$@"
