@@ -854,8 +854,7 @@ void write_outputs(const std::vector<Row>& rows, const std::string& dir, const s
     const Family families[] = {
         {"one_light", "1 light, every pixel",
          [](const Row& r) { return r.group == "kernel" && r.width == 1920; }},
-        {"many_lights", "64 lights: cutoff, lists",
-         [](const Row& r) { return r.group == "cutoff" || (r.group == "lights" && r.lights == 64); }},
+        {"many_lights", "64 lights: the cutoff knob", [](const Row& r) { return r.group == "cutoff"; }},
     };
     size_t plotted = 0;
     for (const Family& f : families) {
@@ -885,8 +884,8 @@ void write_outputs(const std::vector<Row>& rows, const std::string& dir, const s
           "plot '" << dir << "/one_light_points.dat' using 1:2 with points pt 7 ps 1.3 lc 1 title '1 light: variants', \\\n"
           "     '" << dir << "/one_light_front.dat' using 1:2 with linespoints lw 2 pt 6 ps 2.2 lc 1 title '1 light: Pareto front', \\\n"
           "     '" << dir << "/one_light_front.dat' using 1:2:3 with labels offset 1,-1 left font ',8' notitle, \\\n"
-          "     '" << dir << "/many_lights_points.dat' using 1:2 with points pt 5 ps 1.3 lc 2 title '64 lights: variants', \\\n"
-          "     '" << dir << "/many_lights_front.dat' using 1:2 with linespoints lw 2 pt 4 ps 2.2 lc 2 title '64 lights: Pareto front', \\\n"
+          "     '" << dir << "/many_lights_points.dat' using 1:2 with points pt 5 ps 1.3 lc 2 title '64 lights, cutoff 0 to 0.1', \\\n"
+          "     '" << dir << "/many_lights_front.dat' using 1:2 with linespoints lw 2 pt 4 ps 2.2 lc 2 title '64 lights: Pareto front of the cutoffs', \\\n"
           "     '" << dir << "/many_lights_front.dat' using 1:2:3 with labels offset 1,1 left font ',8' notitle\n";
     gp.close();
     if (plotted == 0) {

@@ -623,6 +623,7 @@ BatchSummary run_batch(const BatchOptions& options)
     struct Planned {
         size_t job;
         std::string geometry; // empty when the job cannot even be resolved
+        size_t group = 0;     // the position in the plan of its geometry's first job
     };
     std::vector<Planned> plan;
     for (size_t i : mine) {
@@ -644,7 +645,7 @@ BatchSummary run_batch(const BatchOptions& options)
                 continue;
             }
         }
-        plan.push_back({i, r ? r->geometry : std::string()});
+        plan.push_back({i, r ? r->geometry : std::string(), 0});
     }
     summary.skipped = kept.size();
     {
@@ -665,15 +666,14 @@ BatchSummary run_batch(const BatchOptions& options)
     // Jobs with the same geometry run one after another (groups in order of first
     // appearance), so each G-buffer is rasterized once and only one is alive at a time.
     {
-        std::map<std::string, size_t> group;
-        for (size_t k = 0; k < plan.size(); ++k)
+        std::map<std::string, size_t> first; // geometry -> position of its first job
+        for (size_t k = 0; k < plan.size(); ++k) {
+            plan[k].group = k; // a job that cannot be resolved stays where it is
             if (!plan[k].geometry.empty())
-                group.emplace(plan[k].geometry, k);
-        std::stable_sort(plan.begin(), plan.end(), [&](const Planned& a, const Planned& b) {
-            const size_t ga = a.geometry.empty() ? a.job : group[a.geometry];
-            const size_t gb = b.geometry.empty() ? b.job : group[b.geometry];
-            return ga < gb;
-        });
+                plan[k].group = first.emplace(plan[k].geometry, k).first->second;
+        }
+        std::stable_sort(plan.begin(), plan.end(),
+                         [](const Planned& a, const Planned& b) { return a.group < b.group; });
     }
 
     Renderer renderer(options.device);

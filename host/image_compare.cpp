@@ -14,7 +14,10 @@ namespace {
 
 std::vector<uint8_t> read_rgba8(const std::filesystem::path& file, int& width, int& height)
 {
-    auto in = OIIO::ImageInput::open(file.string());
+    // Straight (unassociated) alpha, as written: PNG colours must not be premultiplied.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(file.string(), &config);
     if (!in)
         throw input_error(file.string(), ": cannot read image: ", OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();

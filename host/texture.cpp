@@ -1,8 +1,8 @@
 #include "host/texture.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
-#include <map>
 #include <unordered_map>
 
 #include <OpenImageIO/imageio.h>

@@ -279,8 +279,7 @@ TEST(TextureMask, HolesShowTheQuadBehindAndKeptPartsTheFrontOne)
 
 // ---- Cost of texturing (run by hand; asserts nothing about time) ----------------------
 //
-//   build/tests/kernel_tests --gtest_also_run_disabled_tests \
-//       --gtest_filter='TextureKernelBench.*'
+//   build/tests/kernel_tests --gtest_also_run_disabled_tests --gtest_filter='TextureKernelBench.*'
 
 TEST(TextureKernelBench, DISABLED_CostOfTexturingAt1080p)
 {
