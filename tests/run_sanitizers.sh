@@ -18,7 +18,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${CLSHADE_ASAN_BUILD:-$ROOT/build-asan}
 JOBS=${CLSHADE_ASAN_JOBS:-2}
 
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLSHADE_SANITIZE=ON >/dev/null
+cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLSHADE_SANITIZE=ON -DCLSHADE_BUILD_BENCH=OFF >/dev/null
 cmake --build "$BUILD" -j"$JOBS"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
