@@ -74,11 +74,8 @@ json read_json_file(const std::filesystem::path& file, const char* what)
     if (!in)
         throw input_error(file.string(), ": cannot open ", what, " (",
                           std::filesystem::exists(file) ? "not readable" : "no such file", ")");
-    try {
-        return json::parse(in);
-    } catch (const json::parse_error& e) {
-        throw input_error(file.string(), ": malformed JSON at byte ", e.byte, ": ", e.what());
-    }
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    return parse_json_text(text, file.string());
 }
 
 // ---- The job file ----------------------------------------------------------------------
@@ -556,13 +553,7 @@ JobFile load_job_file(const std::filesystem::path& file, std::istream* more_jobs
             if (line.find_first_not_of(" \t\r") == std::string::npos)
                 continue;
             const std::string where = "stdin line " + std::to_string(number);
-            json v;
-            try {
-                v = json::parse(line);
-            } catch (const json::parse_error& e) {
-                throw input_error(name, ": ", where, ": malformed JSON: ", e.what());
-            }
-            jf.jobs.push_back(parse_job(v, where, name));
+            jf.jobs.push_back(parse_job(parse_json_text(line, name + ": " + where), where, name));
         }
     }
     if (jf.jobs.empty())
@@ -693,7 +684,11 @@ BatchSummary run_batch(const BatchOptions& options)
 
     StopSignals signals;
     std::mutex renderer_mutex; // the mesh cache: geometry() on the prepare thread, render() here
-    BoundedQueue<std::unique_ptr<Work>> prepared(2), shaded(2);
+    // Writing a PNG (zlib) takes several times as long as shading it, so there is a
+    // writer per core; the manifest, the counts and the progress are theirs, one at a time.
+    const size_t writers = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 4);
+    BoundedQueue<std::unique_ptr<Work>> prepared(2), shaded(writers);
+    std::mutex report_mutex;
     std::atomic<size_t> rasterized{0};
 
     // Stage 1: resolve each job's scene and rasterize its geometry, or share the last one.
@@ -759,8 +754,8 @@ BatchSummary run_batch(const BatchOptions& options)
         prepared.close();
     });
 
-    // Stage 3: write each image and its manifest row, in the order they come.
-    std::thread writer([&] {
+    // Stage 3: write each image and its manifest row, as they come.
+    auto write_stage = [&] {
         while (auto item = shaded.pop()) {
             Work& w = **item;
             const BatchJob& job = jf.jobs[w.job];
@@ -803,6 +798,7 @@ BatchSummary run_batch(const BatchOptions& options)
                 row["error"] = w.error;
             }
             std::string line;
+            std::lock_guard lock(report_mutex);
             try {
                 manifest.append(row);
             } catch (const std::exception& e) {
@@ -819,7 +815,10 @@ BatchSummary run_batch(const BatchOptions& options)
             }
             progress.job_finished(w.error.empty(), line);
         }
-    });
+    };
+    std::vector<std::thread> writer_threads;
+    for (size_t k = 0; k < writers; ++k)
+        writer_threads.emplace_back(write_stage);
 
     // Stage 2, here: shade.
     while (auto item = prepared.pop()) {
@@ -862,7 +861,8 @@ BatchSummary run_batch(const BatchOptions& options)
     shaded.close();
     prepared.close();
     preparer.join();
-    writer.join();
+    for (std::thread& t : writer_threads)
+        t.join();
     progress.finish();
 
     summary.rasterized = rasterized.load();

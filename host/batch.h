@@ -19,8 +19,10 @@
 // The run (run_batch): each kernel variant is built once (the runtime's program cache);
 // jobs with the same geometry (image size, camera, objects, shading space, the materials'
 // names and rasterization fields) are run together and rasterized once, the G-buffer being
-// reused for every lighting or material variation; a pipeline of three threads rasterizes
-// the next geometry and writes the previous image while the current one shades.
+// reused for every lighting or material variation. The stages overlap: one thread
+// resolves jobs and rasterizes the next geometry, the calling thread shades (OpenCL), and
+// a writer per core (up to 4) encodes and writes the images (PNG encoding costs several
+// times the shading), each stage at most a few jobs ahead of the next.
 //
 // OUTDIR/manifest.jsonl (manifest-I-of-N.jsonl for --shard I/N) gets one JSON line per
 // job as it finishes: its index, overrides, output, status, times, whether the G-buffer

@@ -83,7 +83,27 @@ private:
     uint64_t size_;
 };
 
-// Reads one header's attributes up to the null byte that ends it.
+// The bytes OpenEXR reads for an attribute of a fixed-size type, whatever size the file
+// states; 0 for the other types.
+uint64_t fixed_size(const std::string& type)
+{
+    static const std::pair<const char*, uint64_t> kTypes[] = {
+        {"box2i", 16}, {"box2f", 16},    {"chromaticities", 32}, {"compression", 1}, {"double", 8},
+        {"envmap", 1}, {"float", 4},     {"int", 4},             {"keycode", 28},    {"lineOrder", 1},
+        {"m33f", 36},  {"m33d", 72},     {"m44f", 64},           {"m44d", 128},      {"rational", 8},
+        {"tiledesc", 9}, {"timecode", 8}, {"v2i", 8},            {"v2f", 8},         {"v2d", 16},
+        {"v3i", 12},   {"v3f", 12},      {"v3d", 24},            {"deepImageState", 1}};
+    for (const auto& [name, bytes] : kTypes)
+        if (type == name)
+            return bytes;
+    return 0;
+}
+
+// Reads one header's attributes up to the null byte that ends it. OpenEXR does not skip
+// an attribute by its stated size: it reads what the type needs (a fixed size, or
+// channels until an empty name), so a stated size that disagrees would make OpenEXR read
+// the following bytes as other attributes than these. Such a header is refused, and so
+// every attribute here starts where OpenEXR's does.
 Part read_part(Reader& r, const std::string& first_name)
 {
     Part p;
@@ -91,47 +111,74 @@ Part read_part(Reader& r, const std::string& first_name)
     while (!name.empty()) {
         const std::string type = r.name("attribute type");
         const int32_t size = r.i32("attribute size");
+        const std::string what = "attribute \"" + name + "\" (" + type + ")";
         if (size < 0 || static_cast<uint64_t>(size) > r.remaining())
-            r.fail("attribute \"" + name + "\" (" + type + ") claims " + std::to_string(size) + " bytes, but only " +
-                   std::to_string(r.remaining()) + " follow");
+            r.fail(what + " claims " + std::to_string(size) + " bytes, but only " + std::to_string(r.remaining()) +
+                   " follow");
         const uint64_t end = r.position() + static_cast<uint64_t>(size);
-        if (name == "dataWindow" && type == "box2i" && size == 16) {
+        const uint64_t fixed = fixed_size(type);
+        if (fixed != 0 && static_cast<uint64_t>(size) != fixed)
+            r.fail(what + " states " + std::to_string(size) + " bytes, expected " + std::to_string(fixed));
+        if (type == "idmanifest")
+            r.fail(what + ": compressed ID manifests are not read here");
+        if (name == "dataWindow" && type == "box2i") {
             p.has_window = true;
             p.x0 = r.i32("dataWindow");
             p.y0 = r.i32("dataWindow");
             p.x1 = r.i32("dataWindow");
             p.y1 = r.i32("dataWindow");
-        } else if (name == "compression" && type == "compression" && size == 1) {
+        } else if (name == "compression" && type == "compression") {
             unsigned char c;
             r.read(&c, 1, "compression");
             p.compression = c;
-        } else if (name == "tiles" && type == "tiledesc" && size == 9) {
+        } else if (name == "tiles" && type == "tiledesc") {
             p.has_tiles = true;
             p.tile_x = static_cast<uint32_t>(r.i32("tiles"));
             p.tile_y = static_cast<uint32_t>(r.i32("tiles"));
-        } else if (name == "chunkCount" && type == "int" && size == 4) {
+        } else if (name == "chunkCount" && type == "int") {
             p.chunk_count = r.i32("chunkCount");
         } else if (name == "type" && type == "string" && size <= 64) {
             p.type.resize(static_cast<size_t>(size));
             r.read(p.type.data(), p.type.size(), "type");
-        } else if (name == "channels" && type == "chlist") {
-            // Entries: name, pixel type (4), pLinear (1), reserved (3), x and y sampling (8).
-            uint64_t left = static_cast<uint64_t>(size);
-            while (left > 0) {
+        } else if (type == "chlist") {
+            // Entries until an empty name: name, pixel type (4), pLinear (1), reserved (3),
+            // x and y sampling (8). They must fill the stated size exactly.
+            int channels = 0;
+            for (;;) {
                 const std::string channel = r.name("channel name");
-                left -= std::min<uint64_t>(left, channel.size() + 1);
                 if (channel.empty())
                     break;
-                if (left < 16)
-                    r.fail("channel \"" + channel + "\" is cut short");
+                if (r.position() + 16 > end)
+                    r.fail(what + ": channel \"" + channel + "\" runs past the attribute's stated size");
                 r.skip(16);
-                left -= 16;
-                ++p.channels;
+                ++channels;
             }
+            if (name == "channels")
+                p.channels = channels;
+        } else if (type == "preview") {
+            // Width and height (uint32), then 4 bytes a pixel, allocated from the two.
+            const uint64_t w = static_cast<uint32_t>(r.i32("preview"));
+            const uint64_t h = static_cast<uint32_t>(r.i32("preview"));
+            if (8 + w * h * 4 != static_cast<uint64_t>(size))
+                r.fail(what + " is " + std::to_string(w) + "x" + std::to_string(h) + ", which does not match its " +
+                       std::to_string(size) + " bytes");
+        } else if (type == "stringvector") {
+            // Strings of int32 length, read while within the stated size.
+            while (r.position() < end) {
+                const int32_t length = r.i32("string length");
+                if (length < 0 || r.position() + static_cast<uint64_t>(length) > end)
+                    r.fail(what + ": a string of " + std::to_string(length) + " bytes runs past its stated size");
+                r.skip(static_cast<uint64_t>(length));
+            }
+        } else if (type == "floatvector" && size % 4 != 0) {
+            r.fail(what + ": " + std::to_string(size) + " bytes is not a whole number of floats");
         }
-        r.skip(end - std::min(end, r.position())); // to the next attribute, whatever was read
-        if (r.position() != end)
-            r.fail("attribute \"" + name + "\" is longer than its stated size");
+        // The rest: fixed-size values, strings and opaque values read by the stated size.
+        if (r.position() > end)
+            r.fail(what + " is longer than its stated size");
+        if (type == "chlist" && r.position() != end)
+            r.fail(what + "'s channels end before its stated size");
+        r.skip(end - r.position());
         name = r.name("attribute name");
     }
     return p;

@@ -1,5 +1,6 @@
 #include "host/gbuffer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <vector>
@@ -110,16 +111,30 @@ GBuffer read_gbuffer_exr(const std::filesystem::path& file, size_t max_bytes)
                               "\" (expected P.X P.Y P.Z N.X N.Y N.Z A, and optionally UV.U UV.V material)");
     GBuffer g;
     g.allocate(spec.width, spec.height, false, max_bytes);
-    std::vector<float> row(static_cast<size_t>(spec.width) * spec.nchannels);
+    // Rows are read a band at a time: one row of a scanline file, one row of tiles of a
+    // tiled file (OpenImageIO reads tiled files by tiles only).
+    const bool tiled = spec.tile_width > 0;
+    const int band = tiled ? std::max(spec.tile_height, 1) : 1;
+    const size_t band_bytes = static_cast<size_t>(spec.width) * std::min(band, spec.height) * spec.nchannels * 4;
+    if (band_bytes > max_bytes - std::min(max_bytes, GBuffer::bytes_for(spec.width, spec.height, false)))
+        throw input_error(file.string(), ": reading ", spec.nchannels, " channels in bands of ", band,
+                          " rows needs ", band_bytes >> 20, " MiB besides the G-buffer, more than the memory "
+                          "limit of ", max_bytes >> 20, " MiB (--max-memory)");
+    std::vector<float> rows(band_bytes / 4);
     auto channel = [&](const char* name) { return where.count(name) ? where[name] : -1; };
     const int c_px = channel("P.X"), c_py = channel("P.Y"), c_pz = channel("P.Z"), c_nx = channel("N.X"),
               c_ny = channel("N.Y"), c_nz = channel("N.Z"), c_u = channel("UV.U"), c_v = channel("UV.V"),
               c_a = channel("A"), c_m = channel("material");
-    for (int y = 0; y < spec.height; ++y) {
-        if (!in->read_scanline(y + spec.y, 0, OIIO::TypeDesc::FLOAT, row.data()))
-            throw input_error(file.string(), ": cannot read row ", y, " of the G-buffer: ", in->geterror());
+    for (int y0 = 0; y0 < spec.height; y0 += band) {
+        const int y1 = std::min(y0 + band, spec.height);
+        const bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
+                                               spec.z + 1, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, rows.data())
+                              : in->read_scanline(spec.y + y0, spec.z, OIIO::TypeDesc::FLOAT, rows.data());
+        if (!ok)
+            throw input_error(file.string(), ": cannot read row ", y0, " of the G-buffer: ", in->geterror());
+        for (int y = y0; y < y1; ++y)
         for (int x = 0; x < spec.width; ++x) {
-            const float* p = &row[static_cast<size_t>(x) * spec.nchannels];
+            const float* p = &rows[(static_cast<size_t>(y - y0) * spec.width + x) * spec.nchannels];
             size_t i = g.index(x, y);
             if (!(p[c_a] >= 0.5f))
                 continue; // uncovered (also where A is NaN)

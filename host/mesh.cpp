@@ -531,6 +531,7 @@ Mesh load_mesh(const std::filesystem::path& file, size_t max_bytes)
     }
     check_mesh_size(file, max_bytes); // before anything reads or reserves for the whole file
     check_mesh_file(file, file.extension().string());
+    check_off_reads(file);
 
     OMesh om;
     om.request_vertex_normals();

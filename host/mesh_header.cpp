@@ -18,29 +18,13 @@ std::string lower(std::string s)
     return s;
 }
 
-// A decimal element count; throws for anything else (OpenMesh would read "-1" as 2^32-1).
-uint64_t parse_count(const std::string& text, const std::string& file, const char* what)
-{
-    uint64_t value = 0;
-    bool ok = !text.empty() && text.size() <= 19;
-    for (char c : text)
-        ok = ok && c >= '0' && c <= '9';
-    if (ok)
-        value = std::stoull(text);
-    else
-        throw input_error(file, ": ", what, ": got \"", text.substr(0, 40),
-                          "\", expected a whole number of elements");
-    return value;
-}
-
 // Bytes of one value of a PLY scalar type, 0 when the name is not a PLY type.
 uint64_t ply_type_bytes(const std::string& type)
 {
     static const std::pair<const char*, uint64_t> kTypes[] = {
-        {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},   {"short", 2},
-        {"ushort", 2}, {"int16", 2},  {"uint16", 2}, {"int", 4},     {"uint", 4},
-        {"int32", 4}, {"uint32", 4},  {"float", 4},  {"float32", 4}, {"double", 8},
-        {"float64", 8}};
+        {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+        {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+        {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
     for (const auto& [name, bytes] : kTypes)
         if (type == name)
             return bytes;
@@ -59,9 +43,7 @@ MeshFileClaim inspect_ply(std::ifstream& in, const std::string& file, uint64_t f
 {
     MeshFileClaim claim;
     claim.file_bytes = file_bytes;
-    auto malformed = [&](const std::string& what) {
-        throw input_error(file, ": malformed PLY header: ", what);
-    };
+    auto malformed = [&](const std::string& what) { throw input_error(file, ": malformed PLY header: ", what); };
     std::string line, keyword, format;
     std::getline(in, line); // "ply", checked by the caller
     float version = 0;
@@ -136,35 +118,70 @@ MeshFileClaim inspect_ply(std::ifstream& in, const std::string& file, uint64_t f
 // file is walked face by face: OpenMesh's face loop does not stop at the end of the file,
 // and grows a list by each face's claimed vertex count (up to 2^32 - 1) before it reads
 // them, so a face that claims more than the file holds is refused here.
+// The first line of an OFF file: which optional fields each vertex and face carries.
+struct OffHeader {
+    bool off = false; // [ST][C][N]OFF; 4OFF, nOFF or anything else: OpenMesh refuses it
+    bool binary = false;
+    bool texcoords = false;
+    bool colours = false;
+    bool normals = false;
+};
+
+OffHeader read_off_header(std::ifstream& in)
+{
+    OffHeader h;
+    std::string first;
+    std::getline(in, first);
+    h.texcoords = first.compare(0, 2, "ST") == 0;
+    size_t i = h.texcoords ? 2 : 0;
+    h.colours = i < first.size() && first[i] == 'C';
+    i += h.colours ? 1 : 0;
+    h.normals = i < first.size() && first[i] == 'N';
+    i += h.normals ? 1 : 0;
+    h.off = first.compare(i, 3, "OFF") == 0;
+    h.binary = h.off && first.size() >= i + 10 && first.compare(i + 4, 6, "BINARY") == 0;
+    return h;
+}
+
+// Bytes of the file after the stream's position.
+uint64_t bytes_after(std::ifstream& in, uint64_t file_bytes)
+{
+    const std::streamoff at = in.tellg();
+    return at < 0 ? uint64_t(0) : file_bytes - std::min<uint64_t>(file_bytes, static_cast<uint64_t>(at));
+}
+
+[[noreturn]] void malformed_off(const std::string& file, const std::string& what)
+{
+    throw input_error(file, ": malformed OFF file: ", what);
+}
+
+// The counts OpenMesh's read_ascii reads after the first line, with its types.
+void read_off_counts(std::ifstream& in, const std::string& file, unsigned& vertices, unsigned& faces)
+{
+    unsigned edges = 0;
+    in >> vertices >> faces >> edges;
+    if (in.fail())
+        malformed_off(file, "expected \"VERTICES FACES EDGES\" (whole numbers) on the line after \"OFF\"");
+}
+
 MeshFileClaim inspect_off(std::ifstream& in, const std::string& file, uint64_t file_bytes)
 {
     MeshFileClaim claim;
     claim.file_bytes = file_bytes;
-    std::string first;
-    std::getline(in, first);
-    size_t i = 0;
-    const bool texcoords = first.compare(0, 2, "ST") == 0;
-    i += texcoords ? 2 : 0;
-    const bool colours = i < first.size() && first[i] == 'C';
-    i += colours ? 1 : 0;
-    const bool normals = i < first.size() && first[i] == 'N';
-    i += normals ? 1 : 0;
-    if (first.compare(i, 3, "OFF") != 0)
-        return claim; // 4OFF, nOFF or not OFF: OpenMesh refuses it
-    const bool binary = first.size() >= i + 10 && first.compare(i + 4, 6, "BINARY") == 0;
-    if (!binary) {
-        std::string v, f;
-        if (!(in >> v >> f))
-            return claim; // no counts: OpenMesh reads nothing
-        claim.vertices = parse_count(v, file, "OFF header: vertex count");
-        claim.faces = parse_count(f, file, "OFF header: face count");
-        const std::streamoff header = in.tellg();
-        const uint64_t data = header > 0 ? file_bytes - std::min<uint64_t>(file_bytes, header) : 0;
+    const OffHeader header = read_off_header(in);
+    if (!header.off)
+        return claim;
+    if (!header.binary) {
+        unsigned vertices = 0, faces = 0;
+        read_off_counts(in, file, vertices, faces);
+        auto remaining = [&] { return bytes_after(in, file_bytes); };
+        claim.vertices = vertices;
+        claim.faces = faces;
         const long double minimum = 6.0L * claim.vertices + 2.0L * claim.faces;
-        if (minimum > static_cast<long double>(data) + 1)
+        if (minimum > static_cast<long double>(remaining()) + 1)
             throw input_error(file, ": OFF header claims ", claim.vertices, " vertices and ", claim.faces,
-                              " faces, which need at least ", static_cast<uint64_t>(minimum),
-                              " bytes, but only ", data, " bytes follow the header (truncated or corrupt file)");
+                              " faces, which need at least ", static_cast<uint64_t>(minimum), " bytes, but only ",
+                              remaining(), " bytes follow the header (truncated or corrupt file)");
         claim.counted = true;
         return claim;
     }
@@ -180,11 +197,12 @@ MeshFileClaim inspect_off(std::ifstream& in, const std::string& file, uint64_t f
     if (!u32(claim.vertices) || !u32(claim.faces) || !u32(edges))
         throw input_error(file, ": binary OFF: the file ends inside the counts, expected three uint32");
     // Position, then normal, colour (three ints) and texture coordinate, as declared.
-    const uint64_t vertex_bytes = 12 + (normals ? 12 : 0) + (colours ? 12 : 0) + (texcoords ? 8 : 0);
+    const uint64_t vertex_bytes =
+        12 + (header.normals ? 12 : 0) + (header.colours ? 12 : 0) + (header.texcoords ? 8 : 0);
     uint64_t at = static_cast<uint64_t>(in.tellg());
     auto truncated = [&](const std::string& what) {
-        throw input_error(file, ": binary OFF claims ", claim.vertices, " vertices and ", claim.faces,
-                          " faces, but ", what, " (truncated or corrupt file)");
+        throw input_error(file, ": binary OFF claims ", claim.vertices, " vertices and ", claim.faces, " faces, but ",
+                          what, " (truncated or corrupt file)");
     };
     if (claim.vertices * vertex_bytes > file_bytes - std::min(file_bytes, at))
         truncated("the vertices need more bytes than the file has");
@@ -216,8 +234,8 @@ MeshFileClaim inspect_stl(std::ifstream& in, uint64_t file_bytes)
     unsigned char head[84];
     if (file_bytes < 84 || !in.read(reinterpret_cast<char*>(head), 84))
         return claim;
-    const uint64_t n = uint64_t(head[80]) | uint64_t(head[81]) << 8 | uint64_t(head[82]) << 16 |
-                       uint64_t(head[83]) << 24;
+    const uint64_t n =
+        uint64_t(head[80]) | uint64_t(head[81]) << 8 | uint64_t(head[82]) << 16 | uint64_t(head[83]) << 24;
     if (84 + 50 * n == file_bytes) {
         claim.counted = true;
         claim.faces = n;
@@ -261,11 +279,50 @@ MeshFileClaim inspect_mesh_header(const std::filesystem::path& file)
                                   static_cast<long double>(claim.faces) * kMeshBytesPerFace;
         claim.estimated_bytes = bytes > 1.8e19L ? UINT64_MAX : static_cast<uint64_t>(bytes);
     } else {
-        claim.estimated_bytes = file_bytes > UINT64_MAX / kMeshBytesPerFileByte
-                                    ? UINT64_MAX
-                                    : file_bytes * kMeshBytesPerFileByte;
+        claim.estimated_bytes =
+            file_bytes > UINT64_MAX / kMeshBytesPerFileByte ? UINT64_MAX : file_bytes * kMeshBytesPerFileByte;
     }
     return claim;
+}
+
+void check_off_reads(const std::filesystem::path& path)
+{
+    const std::string file = path.string();
+    std::error_code ec;
+    const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+    std::ifstream in(path, std::ios::binary);
+    if (ec || !in)
+        throw input_error(file, ": cannot read mesh file");
+    const OffHeader header = read_off_header(in);
+    if (!header.off || header.binary)
+        return; // binary OFF is walked face by face by inspect_mesh_header
+    unsigned vertices = 0, faces = 0;
+    read_off_counts(in, file, vertices, faces);
+    std::string rest;
+    for (unsigned int v = 0; v < vertices && !in.eof(); ++v) {
+        float x = 0;
+        for (int k = 0; k < (header.normals ? 6 : 3); ++k)
+            in >> x;
+        if (in.fail())
+            malformed_off(file,
+                          "vertex " + std::to_string(v) + ": expected " + (header.normals ? "6" : "3") + " numbers");
+        std::getline(in, rest); // colour and texture coordinate, parsed from the line
+    }
+    for (unsigned int f = 0; f < faces; ++f) {
+        unsigned int k = 0, index = 0;
+        in >> k;
+        if (in.fail())
+            malformed_off(file, "face " + std::to_string(f) + ": expected a vertex count");
+        if (k > bytes_after(in, file_bytes) / 2 + 1)
+            malformed_off(file, "face " + std::to_string(f) + " claims " + std::to_string(k) +
+                                    " vertices, more than the rest of the file holds");
+        for (unsigned int j = 0; j < k; ++j)
+            in >> index;
+        if (in.fail())
+            malformed_off(file, "face " + std::to_string(f) + ": expected " + std::to_string(k) + " vertex indices");
+        if (header.colours)
+            std::getline(in, rest);
+    }
 }
 
 void check_mesh_size(const std::filesystem::path& file, size_t max_bytes)
@@ -275,11 +332,11 @@ void check_mesh_size(const std::filesystem::path& file, size_t max_bytes)
         return;
     if (claim.counted)
         throw input_error(file.string(), ": loading ", claim.vertices, " vertices and ", claim.faces,
-                          " faces needs about ", claim.estimated_bytes >> 20,
-                          " MiB, more than the memory limit of ", max_bytes >> 20, " MiB (--max-memory)");
-    throw input_error(file.string(), ": loading a ", claim.file_bytes >> 20,
-                      " MiB mesh file needs up to about ", claim.estimated_bytes >> 20,
-                      " MiB, more than the memory limit of ", max_bytes >> 20, " MiB (--max-memory)");
+                          " faces needs about ", claim.estimated_bytes >> 20, " MiB, more than the memory limit of ",
+                          max_bytes >> 20, " MiB (--max-memory)");
+    throw input_error(file.string(), ": loading a ", claim.file_bytes >> 20, " MiB mesh file needs up to about ",
+                      claim.estimated_bytes >> 20, " MiB, more than the memory limit of ", max_bytes >> 20,
+                      " MiB (--max-memory)");
 }
 
 } // namespace clshade

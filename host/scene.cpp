@@ -488,6 +488,23 @@ private:
 
 } // namespace
 
+nlohmann::json parse_json_text(const std::string& text, const std::string& where)
+{
+    try {
+        return json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw input_error(where, ": malformed JSON at byte ", e.byte, ": ", e.what());
+    } catch (const json::exception& e) {
+        // A number out of range of a double (out_of_range 406): find which field it is.
+        PathTracker tracker;
+        json::sax_parse(text, &tracker);
+        if (tracker.failed)
+            throw input_error(where, ": ", tracker.path.empty() ? "(top level)" : tracker.path, ": got ",
+                              tracker.token, ", expected a finite number (it is out of the range of a double)");
+        throw input_error(where, ": malformed JSON: ", e.what());
+    }
+}
+
 Scene load_scene(const std::filesystem::path& file)
 {
     std::error_code ec;
@@ -498,22 +515,7 @@ Scene load_scene(const std::filesystem::path& file)
     if (!in)
         throw input_error(file.string(), ": cannot open scene file (not readable)");
     const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-    json document;
-    try {
-        document = json::parse(text);
-    } catch (const json::parse_error& e) {
-        throw input_error(file.string(), ": malformed JSON at byte ", e.byte, ": ", e.what());
-    } catch (const json::exception& e) {
-        // A number out of range of a double (out_of_range 406): find which field it is.
-        PathTracker tracker;
-        json::sax_parse(text, &tracker);
-        if (tracker.failed)
-            throw input_error(file.string(), ": ", tracker.path.empty() ? "(top level)" : tracker.path,
-                              ": got ", tracker.token, ", expected a finite number (it is out of the "
-                              "range of a double)");
-        throw input_error(file.string(), ": malformed JSON: ", e.what());
-    }
-    return parse_scene(document, file, file.parent_path());
+    return parse_scene(parse_json_text(text, file.string()), file, file.parent_path());
 }
 
 Camera frame_bounding_sphere(const glm::dvec3& centre, double radius, double aspect)

@@ -113,6 +113,10 @@ struct Scene {
     double light_cutoff = 0; // skip a light where its contribution cannot exceed this
 };
 
+// Parses JSON text; malformed text and numbers out of the range of a double throw
+// InputError naming `where` (a file name, or a file and line) and the field.
+nlohmann::json parse_json_text(const std::string& text, const std::string& where);
+
 // Reads and validates a scene file. Relative mesh paths resolve against its folder.
 Scene load_scene(const std::filesystem::path& file);
 

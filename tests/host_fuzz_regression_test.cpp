@@ -127,6 +127,21 @@ TEST(FuzzRegression, EveryKeptInputEndsInAResultOrAnInputError)
     EXPECT_GE(files, 3);
 }
 
+// The checks before the loaders must not refuse valid files: the seed corpora are valid
+// meshes and G-buffers of every flavour the fuzzers start from (ASCII, binary, big-endian,
+// normals, colours, texture coordinates, tiled and half-float EXR).
+TEST(FuzzRegression, ValidSeedFilesStillLoad)
+{
+    const fs::path root = test::source_dir() / "fuzz" / "corpus";
+    int files = 0;
+    for (const char* target : {"fuzz_mesh_obj", "fuzz_mesh_ply", "fuzz_mesh_off", "fuzz_mesh_stl", "fuzz_gbuffer_exr"})
+        for (const auto& entry : fs::directory_iterator(root / target)) {
+            EXPECT_EQ(in_child([&] { run_target(target, entry.path()); }), "ok") << target << " " << entry.path();
+            ++files;
+        }
+    EXPECT_GE(files, 15);
+}
+
 // A PLY header that claims a billion faces in a file of a few bytes.
 TEST(FuzzRegression, PlyHeaderClaimingMoreThanTheFileHoldsIsRefusedBeforeReading)
 {

@@ -9,9 +9,12 @@
 # Environment: CLSHADE_ASAN_BUILD (default build-asan beside tests/), CLSHADE_ASAN_JOBS
 # (parallel build and test jobs, default 2).
 #
-# Suppressions (tests/sanitizer/lsan.supp): only leaks inside the OpenCL ICD loader and
-# PoCL, which keep allocations of the platform for the life of the process; see the
-# file for each entry. Nothing in clshade's own code is suppressed.
+# Suppressions (tests/sanitizer/lsan.supp): none are needed with Debian 12's ICD loader
+# and PoCL 3.1 (no report from either); the file is where one would go, by library.
+# Not used: strict_string_checks=1, which makes ASan's strtol interceptor measure the
+# whole remaining buffer at every call, so that the mesh checks (host/mesh.cpp), which
+# parse numbers in place in the file's text, turn quadratic (a 70k-triangle OBJ: 26 min
+# instead of 4 s).
 set -eu
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -21,7 +24,7 @@ JOBS=${CLSHADE_ASAN_JOBS:-2}
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLSHADE_SANITIZE=ON -DCLSHADE_BUILD_BENCH=OFF >/dev/null
 cmake --build "$BUILD" -j"$JOBS"
 
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$ROOT/tests/sanitizer/lsan.supp:print_suppressions=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" "$@"
