@@ -36,9 +36,15 @@ install_packages() {
 }
 
 build() {
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCLSHADE_GLREF=ON > build-configure.log ||
-    { cat build-configure.log; exit 1; }
+  cmake --preset release > build-configure.log || { cat build-configure.log; exit 1; }
   cmake --build build -j"$(nproc)"
+}
+
+# Prints how long the stage that just ended took.
+stage_started=$SECONDS
+stage_done() {
+  echo "build.sh: $1 took $((SECONDS - stage_started)) s"
+  stage_started=$SECONDS
 }
 
 case "${1:-}" in
@@ -50,13 +56,18 @@ case "${1:-}" in
     ;;
   test)
     install_packages
+    stage_done "installing packages"
     build
+    stage_done "the release build"
     echo "build.sh: unit, kernel, CLI and agreement tests"
     (cd build && ctest --output-on-failure -j2)
-    echo "build.sh: the tests again under AddressSanitizer + UndefinedBehaviorSanitizer"
-    bash tests/run_sanitizers.sh
+    stage_done "the tests"
+    echo "build.sh: the tests again under AddressSanitizer + UndefinedBehaviorSanitizer (clang)"
+    sh tests/run_sanitizers.sh
+    stage_done "the sanitizer build and tests"
     echo "build.sh: fuzzers, ${CLSHADE_FUZZ_SECONDS:-30} s each"
-    bash fuzz/run_fuzzers.sh
+    sh fuzz/run_fuzzers.sh
+    stage_done "the fuzzers"
     ;;
   build)
     install_packages

@@ -12,7 +12,9 @@
 
 // OpenMesh's property containers trip GCC 12's -Wmaybe-uninitialized inside std::vector
 // when its templates are instantiated here; the warning is about OpenMesh's code.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 

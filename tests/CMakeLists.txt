@@ -2,7 +2,8 @@
 # that adding a test file needs no edit here:
 #   host_*_test.cpp    host code only (math, parser, rasterizer, files)
 #   kernel_*_test.cpp  OpenCL kernels on the default device against the C++ reference
-#   cli_*_test.cpp     the clshade executable end to end
+#   cli_*_test.cpp     the clshade executable end to end (cli_*_glref_test.cpp: against
+#                      the OpenGL renderer, built only with CLSHADE_GLREF=ON)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -15,6 +16,9 @@ target_compile_definitions(clshade_test_support PUBLIC
 
 foreach(tier host kernel cli)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}_*_test.cpp)
+  if(NOT TARGET clshade-glref)
+    list(FILTER sources EXCLUDE REGEX "_glref_test\\.cpp$") # the OpenGL agreement tests need it
+  endif()
   if(sources)
     add_executable(${tier}_tests ${sources})
     target_link_libraries(${tier}_tests PRIVATE clshade_test_support GTest::gtest_main clshade_warnings)

@@ -277,48 +277,5 @@ TEST(TextureMask, HolesShowTheQuadBehindAndKeptPartsTheFrontOne)
     EXPECT_EQ(channel(image, 0, 0, 2), 0);
 }
 
-// ---- Cost of texturing (run by hand; asserts nothing about time) ----------------------
-//
-//   build/tests/kernel_tests --gtest_also_run_disabled_tests --gtest_filter='TextureKernelBench.*'
-
-TEST(TextureKernelBench, DISABLED_CostOfTexturingAt1080p)
-{
-    // Every pixel covered, one point light with attenuation and specular, RGBA8 output,
-    // a 1024x1024 base map. The cases run in turn, `rounds` times, so that the load of a
-    // shared machine spreads over all of them; min and median per case.
-    const int rounds = 15;
-    const GBuffer g = surface(1920, 1080, 1);
-    const Images images = {{"/t/big.png", random_texture(1024, 1024, 3)},
-                           {"/t/npot.png", random_texture(37, 23, 1)}};
-    const std::vector<std::pair<const char*, const char*>> cases = {
-        {"untextured", R"([{"name": "p"}])"},
-        {"base_map linear", R"([{"name": "t", "base_map": "big.png"}])"},
-        {"base_map nearest", R"([{"name": "t", "base_map": "big.png", "filter": "nearest"}])"},
-        {"base + second", R"([{"name": "t", "base_map": "big.png", "second_map": "npot.png"}])"},
-    };
-    std::vector<TexturedScene> scenes;
-    std::vector<std::vector<double>> ms(cases.size());
-    PixelShader shader(test::runtime());
-    Image image;
-    for (const auto& c : cases) {
-        scenes.push_back(textured_scene(c.second, Precision::Precise, images));
-        scenes.back().inputs.lights.resize(1);
-        scenes.back().inputs.frame.light_count = 1;
-        shader.shade(g, scenes.back().inputs, image); // builds the variant
-    }
-    for (int r = 0; r < rounds; ++r)
-        for (size_t k = 0; k < cases.size(); ++k)
-            ms[k].push_back(shader.shade(g, scenes[k].inputs, image).kernel_ms);
-    double base = 0;
-    for (size_t k = 0; k < cases.size(); ++k) {
-        std::sort(ms[k].begin(), ms[k].end());
-        const double mn = ms[k][0], med = ms[k][ms[k].size() / 2];
-        if (k == 0)
-            base = mn;
-        std::printf("%-18s kernel min %7.2f ms  median %7.2f ms  min / untextured min %.2f\n",
-                    cases[k].first, mn, med, mn / base);
-    }
-}
-
 } // namespace
 } // namespace clshade

@@ -1,13 +1,14 @@
 #!/bin/sh
-# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer: configures a
-# build of its own with CLSHADE_SANITIZE=ON, builds it and runs ctest. Any sanitizer
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer: configures
+# the "sanitize" preset (CMakePresets.json: clang, build-sanitize/, shared with
+# fuzz/run_fuzzers.sh), builds it and runs ctest. Any sanitizer
 # report fails the test it happens in (UBSan halts on the first error; LeakSanitizer
 # reports at exit). The clshade processes the CLI tests start inherit the same options.
 #
 #   tests/run_sanitizers.sh [CTEST ARGS...]     e.g. -R Batch, or -L host
 #
-# Environment: CLSHADE_ASAN_BUILD (default build-asan beside tests/), CLSHADE_ASAN_JOBS
-# (parallel build and test jobs, default 2).
+# Environment: CLSHADE_ASAN_JOBS (parallel build and test jobs, default 2). The OpenGL
+# agreement tests are not in this build (they test the OSMesa renderer, not clshade).
 #
 # Suppressions (tests/sanitizer/lsan.supp): none are needed with Debian 12's ICD loader
 # and PoCL 3.1 (no report from either); the file is where one would go, by library.
@@ -18,10 +19,10 @@
 set -eu
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-BUILD=${CLSHADE_ASAN_BUILD:-$ROOT/build-asan}
+BUILD=$ROOT/build-sanitize
 JOBS=${CLSHADE_ASAN_JOBS:-2}
 
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLSHADE_SANITIZE=ON -DCLSHADE_BUILD_BENCH=OFF >/dev/null
+(cd "$ROOT" && cmake --preset sanitize >/dev/null)
 cmake --build "$BUILD" -j"$JOBS"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
