@@ -11,6 +11,10 @@
 namespace clshade {
 namespace {
 
+// The largest tile accepted: OpenEXR allocates a tile's buffers (and its compressor's)
+// by the stated tile size, at 4 bytes a channel; 4096x4096 RGBA is 256 MiB.
+constexpr uint64_t kMaxTileBytes = uint64_t(256) << 20;
+
 // The fields of one part's header that decide what opening it allocates.
 struct Part {
     bool has_window = false;
@@ -229,6 +233,12 @@ ExrClaim inspect_exr_header(const std::filesystem::path& file, int max_side)
         if (tiled) {
             if (!p.has_tiles || p.tile_x == 0 || p.tile_y == 0)
                 r.fail("a tiled part without a valid tile size");
+            // OpenEXR allocates a tile's buffers by the tile size before it reads a tile.
+            const uint64_t tile_bytes = uint64_t(p.tile_x) * p.tile_y * std::max(p.channels, 1) * 4;
+            if (p.tile_x > uint64_t(max_side) || p.tile_y > uint64_t(max_side) || tile_bytes > kMaxTileBytes)
+                throw input_error(file.string(), ": tiles of ", p.tile_x, "x", p.tile_y, " pixels and ",
+                                  p.channels, " channels (", tile_bytes >> 20, " MiB a tile), expected at most ",
+                                  max_side, " pixels a side and ", kMaxTileBytes >> 20, " MiB a tile");
             // The full-resolution level alone; mipmap levels only add to it.
             count = ((static_cast<uint64_t>(w) + p.tile_x - 1) / p.tile_x) *
                     ((static_cast<uint64_t>(h) + p.tile_y - 1) / p.tile_y);
