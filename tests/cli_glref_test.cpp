@@ -1,9 +1,13 @@
 // clshade's images against an independent OpenGL implementation (Mesa's llvmpipe through
 // OSMesa, bench/glref) running the classic GLSL shaders, on a real mesh nobody here made
-// (meshes/spot.obj, Keenan Crane's public-domain cow).
+// (meshes/spot.obj, Keenan Crane's public-domain cow, with its texture spot_texture.png).
 //
-// Tolerances (issue 2): on the pixels both cover, colour within 2/255 on at least 99.9 %
-// of them; coverage differs on at most 0.5 % of the covered pixels (edge pixels).
+// Tolerances. Lighting (issue 2): on the pixels both cover, colour within 2/255 on at least
+// 99.9 % of them; coverage differs on at most 0.5 % of the covered pixels (edge pixels).
+// Textures and the mask (issue 4): within 2/255 on at least 99.5 % (texture filtering
+// precision differs between implementations), coverage as above. Measured here at 640x400:
+// 99.987 % (nearest: a sample within rounding of a texel edge picks the other texel) to
+// 100 %; at 1280x720 see bench/glref/README.md.
 #include <gtest/gtest.h>
 
 #include "host/image_compare.h"
@@ -13,7 +17,10 @@ namespace clshade::test {
 namespace {
 
 constexpr double kMinWithin = 0.999;
+constexpr double kMinWithinTextured = 0.995;
 constexpr double kMaxCoverageMismatch = 0.005;
+
+std::string mesh_path(const char* file) { return (source_dir() / "meshes" / file).string(); }
 
 std::string scene_text(const std::string& mode, const std::string& extra_light)
 {
@@ -25,34 +32,132 @@ std::string scene_text(const std::string& mode, const std::string& extra_light)
            extra_light + R"(],
   "materials": [{"name": "clay", "Ke": [0, 0, 0, 1], "Ka": [0.3, 0.25, 0.2, 0], "Kd": [0.8, 0.55, 0.35, 0],
                  "Ks": [0.6, 0.6, 0.6, 0], "shininess": 40}],
-  "objects": [{"mesh": ")" + (source_dir() / "meshes/spot.obj").string() +
+  "objects": [{"mesh": ")" +
+           mesh_path("spot.obj") +
            R"(", "material": "clay", "transform": {"rotate": [0, 1, 0, 150]}}],
-  "shading": {"mode": ")" + mode + R"("}
+  "shading": {"mode": ")" +
+           mode + R"("}
 })";
 }
 
-ImageAgreement render_both(const std::string& mode, const std::string& extra_light)
+// The textured cow of meshes/spot_textured.json at 640x400 on a transparent background
+// (a texel that lights to black still counts as covered); `maps` are the material's
+// texture fields, e.g. "base_map": "...".
+std::string textured_scene_text(const std::string& mode, const std::string& maps)
 {
-    auto dir = temp_dir();
-    auto scene = write_file(dir / "scene.json", scene_text(mode, extra_light));
+    return R"({
+  "image": {"width": 640, "height": 400, "background": [0, 0, 0, 0]},
+  "camera": {"eye": [2.2, 1.2, 2.8], "target": [0, 0.1, 0], "up": [0, 1, 0], "fovy_deg": 40, "near": 0.1, "far": 100},
+  "lights": [{"position": [3, 4, 5, 1], "space": "world", "ambient": [0.15, 0.15, 0.15, 0],
+              "diffuse": [1, 0.95, 0.9, 0], "specular": [0.6, 0.6, 0.6, 0], "attenuation": [1, 0.02, 0.01]}],
+  "materials": [{"name": "spot", "Ke": [0, 0, 0, 1], "Ka": [1, 1, 1, 0], "Kd": [0.9, 0.9, 0.9, 0],
+                 "Ks": [0.3, 0.3, 0.3, 0], "shininess": 32, )" +
+           maps + R"(}],
+  "objects": [{"mesh": ")" +
+           mesh_path("spot.obj") +
+           R"(", "material": "spot", "transform": {"rotate": [0, 1, 0, 150]}}],
+  "shading": {"mode": ")" +
+           mode + R"("}
+})";
+}
+
+std::string base_map() { return R"("base_map": ")" + mesh_path("spot_texture.png") + R"(")"; }
+std::string second_or_mask(const char* field)
+{
+    return std::string(R"(, ")") + field + R"(": ")" + mesh_path("spot_mask.png") + R"(")";
+}
+
+// Renders `text` with clshade and with clshade-glref (files in `dir` named after `label`)
+// and compares them, `background` being RGBA8 with R in the lowest byte.
+ImageAgreement render_both(const std::filesystem::path& dir, const std::string& label, const std::string& mode,
+                           const std::string& text, uint32_t background)
+{
+    auto scene = write_file(dir / (label + ".json"), text);
+    const auto clshade_png = dir / (label + ".clshade.png"), gl_png = dir / (label + ".gl.png");
     std::string out;
-    EXPECT_EQ(run_command(std::string(clshade_binary()) + " render " + scene.string() + " -o " +
-                              (dir / "clshade.png").string(), &out), 0) << out;
-    EXPECT_EQ(run_command(glref_binary() + " " + scene.string() + " --mode " + mode + " -o " +
-                              (dir / "gl.png").string(), &out), 0) << out;
-    ImageAgreement a = compare_rgba8_files(dir / "gl.png", dir / "clshade.png", 0xFF000000u, 2);
-    std::cout << "[agreement " << mode << "] " << a.summary() << "\n";
+    EXPECT_EQ(
+        run_command(std::string(clshade_binary()) + " render " + scene.string() + " -o " + clshade_png.string(), &out),
+        0)
+        << out;
+    EXPECT_EQ(run_command(glref_binary() + " " + scene.string() + " --mode " + mode + " -o " + gl_png.string(), &out),
+              0)
+        << out;
+    ImageAgreement a = compare_rgba8_files(gl_png, clshade_png, background, 2);
+    std::cout << "[agreement " << label << " " << mode << "] " << a.summary() << "\n";
     return a;
+}
+
+ImageAgreement render_textured(const std::filesystem::path& dir, const std::string& label, const std::string& mode,
+                               const std::string& maps)
+{
+    return render_both(dir, label, mode, textured_scene_text(mode, maps), 0x00000000u);
+}
+
+void expect_textured_agreement(const ImageAgreement& a)
+{
+    EXPECT_GT(a.covered_both, 15000u);
+    EXPECT_GE(a.fraction_within(), kMinWithinTextured);
+    EXPECT_LE(a.fraction_coverage_mismatch(), kMaxCoverageMismatch);
 }
 
 TEST(OpenGLAgreement, PerPixelMatchesLlvmpipeOnSpot)
 {
     ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
-    ImageAgreement a = render_both("pixel", R"(, {"position": [-1, 0.5, 1, 0], "space": "view",
-        "ambient": [0, 0, 0, 0], "diffuse": [0.2, 0.25, 0.4, 0], "specular": [0.2, 0.2, 0.3, 0]})");
+    ImageAgreement a =
+        render_both(temp_dir(), "lit", "pixel", scene_text("pixel", R"(, {"position": [-1, 0.5, 1, 0], "space": "view",
+        "ambient": [0, 0, 0, 0], "diffuse": [0.2, 0.25, 0.4, 0], "specular": [0.2, 0.2, 0.3, 0]})"),
+                    0xFF000000u);
     EXPECT_GT(a.covered_both, 20000u);
     EXPECT_GE(a.fraction_within(), kMinWithin);
     EXPECT_LE(a.fraction_coverage_mismatch(), kMaxCoverageMismatch);
+}
+
+// texture_mode modulate (Ke + lit * T), linear filtering, repeat: the default texture path.
+TEST(OpenGLAgreement, TexturedMatchesLlvmpipeOnSpot)
+{
+    ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
+    expect_textured_agreement(render_textured(temp_dir(), "modulate", "pixel", base_map()));
+}
+
+// GL_NEAREST with GL_CLAMP_TO_EDGE, lit per vertex (Ke + interpolated lit * T(uv) per pixel),
+// and replace mode (T, unlit).
+TEST(OpenGLAgreement, TexturedNearestPerVertexAndReplaceMatchLlvmpipeOnSpot)
+{
+    ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
+    const auto dir = temp_dir();
+    expect_textured_agreement(
+        render_textured(dir, "nearest-clamp", "vertex", base_map() + R"(, "filter": "nearest", "wrap": "clamp")"));
+    expect_textured_agreement(render_textured(dir, "replace", "pixel", base_map() + R"(, "texture_mode": "replace")"));
+}
+
+// Multitexturing: spot_texture.png times or plus the striped spot_mask.png (grey: (g, g, g, 1)).
+TEST(OpenGLAgreement, SecondMapMatchesLlvmpipeOnSpot)
+{
+    ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
+    const auto dir = temp_dir();
+    expect_textured_agreement(render_textured(dir, "multiply", "pixel", base_map() + second_or_mask("second_map")));
+    expect_textured_agreement(
+        render_textured(dir, "add", "pixel", base_map() + second_or_mask("second_map") + R"(, "combine": "add")"));
+}
+
+// The discarding mask: black stripes of spot_mask.png kept (r < 0.5), white ones discarded,
+// the inside of the cow showing through. That the mask removed something is checked on the
+// OpenGL image against the unmasked one (the agreement alone would pass if both ignored it).
+TEST(OpenGLAgreement, MaskedMatchesLlvmpipeOnSpot)
+{
+    ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
+    const auto dir = temp_dir();
+    const ImageAgreement a =
+        render_textured(dir, "masked", "pixel", base_map() + second_or_mask("mask_map") + R"(, "mask_threshold": 0.5)");
+    expect_textured_agreement(a);
+
+    auto scene = write_file(dir / "unmasked.json", textured_scene_text("pixel", base_map()));
+    std::string out;
+    ASSERT_EQ(run_command(glref_binary() + " " + scene.string() + " -o " + (dir / "unmasked.png").string(), &out), 0)
+        << out;
+    const ImageAgreement unmasked = compare_rgba8_files(dir / "unmasked.png", dir / "unmasked.png", 0x00000000u, 2);
+    std::cout << "[masked] covered " << a.covered_a << " of the unmasked " << unmasked.covered_a << " pixels\n";
+    EXPECT_LT(a.covered_a, 0.95 * unmasked.covered_a);
 }
 
 } // namespace

@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 #include <OpenImageIO/imageio.h>
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -48,6 +49,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #if defined(__GNUC__) && !defined(__clang__)
@@ -61,7 +63,7 @@ namespace {
 
 // Bad input (scene file, mesh, command line) or an unusable GL: a message the user can act on.
 struct Error : std::runtime_error {
-  using std::runtime_error::runtime_error;
+    using std::runtime_error::runtime_error;
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -71,42 +73,49 @@ struct Error : std::runtime_error {
 // dependency, and then plain glFoo() calls may bind to the wrong library and silently draw
 // nothing. Fetching every entry point from OSMesaGetProcAddress avoids that. Use: gl.Clear(...).
 // ------------------------------------------------------------------------------------------------
+// clang-format off
 #define GLREF_GL_FUNCTIONS(X)                                                                      \
-  X(GetString) X(GetError) X(Viewport) X(ClearColor) X(ClearDepth) X(Clear) X(Enable) X(Disable)  \
-  X(DepthFunc) X(CullFace) X(FrontFace) X(Finish) X(ReadPixels) X(PixelStorei) X(DrawElements)    \
-  X(CreateShader) X(ShaderSource) X(CompileShader) X(GetShaderiv) X(GetShaderInfoLog)             \
-  X(DeleteShader) X(CreateProgram) X(AttachShader) X(BindAttribLocation) X(BindFragDataLocation)  \
-  X(LinkProgram) X(GetProgramiv) X(GetProgramInfoLog) X(DeleteProgram) X(UseProgram)              \
-  X(GetUniformLocation) X(Uniform1i) X(Uniform1f) X(Uniform3fv) X(Uniform4fv)                     \
-  X(UniformMatrix3fv) X(UniformMatrix4fv) X(GenVertexArrays) X(BindVertexArray)                   \
-  X(DeleteVertexArrays) X(GenBuffers) X(BindBuffer) X(BufferData) X(DeleteBuffers)                \
-  X(VertexAttribPointer) X(EnableVertexAttribArray) X(GenFramebuffers) X(BindFramebuffer)         \
-  X(DeleteFramebuffers) X(FramebufferRenderbuffer) X(CheckFramebufferStatus) X(GenRenderbuffers)  \
-  X(BindRenderbuffer) X(RenderbufferStorage) X(DeleteRenderbuffers)
+    X(GetString) X(GetError) X(Viewport) X(ClearColor) X(ClearDepth) X(Clear) X(Enable)            \
+    X(Disable) X(DepthFunc) X(CullFace) X(FrontFace) X(Finish) X(ReadPixels) X(PixelStorei)        \
+    X(DrawElements) X(CreateShader) X(ShaderSource) X(CompileShader) X(GetShaderiv)                \
+    X(GetShaderInfoLog) X(DeleteShader) X(CreateProgram) X(AttachShader) X(BindAttribLocation)     \
+    X(BindFragDataLocation) X(LinkProgram) X(GetProgramiv) X(GetProgramInfoLog) X(DeleteProgram)   \
+    X(UseProgram) X(GetUniformLocation) X(Uniform1i) X(Uniform1f) X(Uniform3fv) X(Uniform4fv)      \
+    X(UniformMatrix3fv) X(UniformMatrix4fv) X(GenVertexArrays) X(BindVertexArray)                  \
+    X(DeleteVertexArrays) X(GenBuffers) X(BindBuffer) X(BufferData) X(DeleteBuffers)               \
+    X(VertexAttribPointer) X(EnableVertexAttribArray) X(GenFramebuffers) X(BindFramebuffer)        \
+    X(DeleteFramebuffers) X(FramebufferRenderbuffer) X(CheckFramebufferStatus)                     \
+    X(GenRenderbuffers) X(BindRenderbuffer) X(RenderbufferStorage) X(DeleteRenderbuffers)          \
+    X(GenTextures) X(BindTexture) X(TexImage2D) X(TexParameteri) X(ActiveTexture)                  \
+    X(DeleteTextures)
+// clang-format on
 
 struct GlApi {
 #define GLREF_DECLARE(name) decltype(&::gl##name) name = nullptr;
-  GLREF_GL_FUNCTIONS(GLREF_DECLARE)
+    GLREF_GL_FUNCTIONS(GLREF_DECLARE)
 #undef GLREF_DECLARE
 
-  // Needs a current OSMesa context. Throws if an entry point is missing.
-  void load() {
-#define GLREF_LOAD(name)                                                                           \
-  name = reinterpret_cast<decltype(name)>(OSMesaGetProcAddress("gl" #name));                      \
-  if (!name) throw Error("OSMesa has no entry point gl" #name);
-    GLREF_GL_FUNCTIONS(GLREF_LOAD)
+    // Needs a current OSMesa context. Throws if an entry point is missing.
+    void load()
+    {
+#define GLREF_LOAD(name)                                                                                               \
+    name = reinterpret_cast<decltype(name)>(OSMesaGetProcAddress("gl" #name));                                         \
+    if (!name)                                                                                                         \
+        throw Error("OSMesa has no entry point gl" #name);
+        GLREF_GL_FUNCTIONS(GLREF_LOAD)
 #undef GLREF_LOAD
-  }
+    }
 };
 GlApi gl;
 
-void checkGl(const char* what) {
-  GLenum e = gl.GetError();
-  if (e != GL_NO_ERROR) {
-    std::ostringstream s;
-    s << "OpenGL error 0x" << std::hex << e << " after " << what;
-    throw Error(s.str());
-  }
+void checkGl(const char* what)
+{
+    GLenum e = gl.GetError();
+    if (e != GL_NO_ERROR) {
+        std::ostringstream s;
+        s << "OpenGL error 0x" << std::hex << e << " after " << what;
+        throw Error(s.str());
+    }
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -116,269 +125,425 @@ void checkGl(const char* what) {
 constexpr int kMaxLights = 16;
 
 struct Light {
-  glm::dvec4 position{2, 2, 2, 1};  // w = 1: point light, w = 0: direction towards the light
-  bool worldSpace = false;          // "space": "world" (else "view")
-  glm::dvec4 ambient{0.1, 0.1, 0.1, 1}, diffuse{1, 1, 1, 1}, specular{1, 1, 1, 1};
-  glm::dvec3 attenuation{1, 0, 0};  // kc, kl, kq
+    glm::dvec4 position{2, 2, 2, 1}; // w = 1: point light, w = 0: direction towards the light
+    bool worldSpace = false;         // "space": "world" (else "view")
+    glm::dvec4 ambient{0.1, 0.1, 0.1, 1}, diffuse{1, 1, 1, 1}, specular{1, 1, 1, 1};
+    glm::dvec3 attenuation{1, 0, 0}; // kc, kl, kq
 };
 
+// Texture fields, as clshade's README documents them. Map paths are resolved against the
+// scene file's folder; empty means none.
+//   modulate: colour = Ke + lit * T        replace: colour = T (unlit)
+//   T = texture(base) [* or + texture(second)]
+//   mask: if (texture(mask).r < maskThreshold) shade; else discard;
 struct Material {
-  glm::dvec4 Ke{0, 0, 0, 0}, Ka{0.2, 0.2, 0.2, 0}, Kd{0.8, 0.5, 0.3, 0}, Ks{0.5, 0.5, 0.5, 0};
-  double shininess = 32;
+    std::string name = "default";
+    glm::dvec4 Ke{0, 0, 0, 0}, Ka{0.2, 0.2, 0.2, 0}, Kd{0.8, 0.5, 0.3, 0}, Ks{0.5, 0.5, 0.5, 0};
+    double shininess = 32;
+    fs::path baseMap, secondMap, maskMap;
+    bool combineAdd = false; // "combine": "add" (else "multiply")
+    double maskThreshold = 0.6;
+    bool replace = false; // "texture_mode": "replace" (else "modulate")
+    bool clamp = false;   // "wrap": "clamp" -> GL_CLAMP_TO_EDGE (else GL_REPEAT)
+    bool nearest = false; // "filter": "nearest" -> GL_NEAREST (else GL_LINEAR)
+    bool usesUvs() const { return !baseMap.empty() || !maskMap.empty(); }
 };
 
 struct Camera {
-  glm::dvec3 eye{0, 0, 3}, target{0, 0, 0}, up{0, 1, 0};
-  double fovyDeg = 45, zNear = 0.1, zFar = 100;
+    glm::dvec3 eye{0, 0, 3}, target{0, 0, 0}, up{0, 1, 0};
+    double fovyDeg = 45, zNear = 0.1, zFar = 100;
 };
 
 enum class Cull { None, Back, Front };
 
 struct Object {
-  fs::path mesh;  // resolved against the scene file's folder
-  Material material;
-  glm::dmat4 model{1.0};  // translate * rotate * scale
-  Cull cull = Cull::None;
+    fs::path mesh; // resolved against the scene file's folder
+    Material material;
+    glm::dmat4 model{1.0}; // translate * rotate * scale
+    Cull cull = Cull::None;
 };
 
 struct Scene {
-  int width = 1280, height = 720;
-  glm::dvec4 background{0, 0, 0, 1};
-  std::optional<Camera> camera;  // absent: frame the objects
-  std::vector<Light> lights;
-  std::vector<Object> objects;
+    int width = 1280, height = 720;
+    glm::dvec4 background{0, 0, 0, 1};
+    std::optional<Camera> camera; // absent: frame the objects
+    std::vector<Light> lights;
+    std::vector<Object> objects;
 };
 
 // Reads `n` numbers (n = 3 or 4) at obj[key]; a 3-vector given for a 4-vector keeps def.w.
-glm::dvec4 readVec(const json& obj, const char* key, glm::dvec4 def, const std::string& where,
-                   int n = 4) {
-  if (!obj.contains(key)) return def;
-  const json& a = obj[key];
-  bool ok = a.is_array() && (a.size() == size_t(n) || (n == 4 && a.size() == 3));
-  for (size_t i = 0; ok && i < a.size(); ++i) ok = a[i].is_number();
-  if (!ok) {
-    throw Error(where + "." + key + ": expected an array of " + std::to_string(n) +
-                " numbers, got " + a.dump());
-  }
-  for (size_t i = 0; i < a.size(); ++i) def[int(i)] = a[i].get<double>();
-  return def;
+glm::dvec4 readVec(const json& obj, const char* key, glm::dvec4 def, const std::string& where, int n = 4)
+{
+    if (!obj.contains(key))
+        return def;
+    const json& a = obj[key];
+    bool ok = a.is_array() && (a.size() == size_t(n) || (n == 4 && a.size() == 3));
+    for (size_t i = 0; ok && i < a.size(); ++i)
+        ok = a[i].is_number();
+    if (!ok) {
+        throw Error(where + "." + key + ": expected an array of " + std::to_string(n) + " numbers, got " + a.dump());
+    }
+    for (size_t i = 0; i < a.size(); ++i)
+        def[int(i)] = a[i].get<double>();
+    return def;
 }
-glm::dvec3 readVec3(const json& obj, const char* key, glm::dvec3 def, const std::string& where) {
-  return glm::dvec3(readVec(obj, key, glm::dvec4(def, 0), where, 3));
+glm::dvec3 readVec3(const json& obj, const char* key, glm::dvec3 def, const std::string& where)
+{
+    return glm::dvec3(readVec(obj, key, glm::dvec4(def, 0), where, 3));
 }
-double readNumber(const json& obj, const char* key, double def, const std::string& where) {
-  if (!obj.contains(key)) return def;
-  if (!obj[key].is_number()) {
-    throw Error(where + "." + key + ": expected a number, got " + obj[key].dump());
-  }
-  return obj[key].get<double>();
+double readNumber(const json& obj, const char* key, double def, const std::string& where)
+{
+    if (!obj.contains(key))
+        return def;
+    if (!obj[key].is_number()) {
+        throw Error(where + "." + key + ": expected a number, got " + obj[key].dump());
+    }
+    return obj[key].get<double>();
 }
-std::string readString(const json& obj, const char* key, const std::string& def,
-                       const std::string& where) {
-  if (!obj.contains(key)) return def;
-  if (!obj[key].is_string()) {
-    throw Error(where + "." + key + ": expected a string, got " + obj[key].dump());
-  }
-  return obj[key].get<std::string>();
+std::string readString(const json& obj, const char* key, const std::string& def, const std::string& where)
+{
+    if (!obj.contains(key))
+        return def;
+    if (!obj[key].is_string()) {
+        throw Error(where + "." + key + ": expected a string, got " + obj[key].dump());
+    }
+    return obj[key].get<std::string>();
 }
 
 // translate * rotate(axis, degrees) * scale, from {"translate":[x,y,z], "rotate":[ax,ay,az,deg],
 // "scale": s or [sx,sy,sz]}.
-glm::dmat4 readTransform(const json& t, const std::string& where) {
-  glm::dvec3 translate = readVec3(t, "translate", {0, 0, 0}, where);
-  glm::dvec4 rotate = readVec(t, "rotate", {0, 0, 1, 0}, where);
-  glm::dvec3 scale{1, 1, 1};
-  if (t.contains("scale") && t["scale"].is_number()) {
-    scale = glm::dvec3(t["scale"].get<double>());
-  } else {
-    scale = readVec3(t, "scale", scale, where);
-  }
-  glm::dmat4 m = glm::translate(glm::dmat4(1.0), translate);
-  glm::dvec3 axis(rotate);
-  if (rotate.w != 0 && glm::length(axis) > 0) {
-    m = glm::rotate(m, glm::radians(rotate.w), glm::normalize(axis));
-  }
-  return glm::scale(m, scale);
+glm::dmat4 readTransform(const json& t, const std::string& where)
+{
+    glm::dvec3 translate = readVec3(t, "translate", {0, 0, 0}, where);
+    glm::dvec4 rotate = readVec(t, "rotate", {0, 0, 1, 0}, where);
+    glm::dvec3 scale{1, 1, 1};
+    if (t.contains("scale") && t["scale"].is_number()) {
+        scale = glm::dvec3(t["scale"].get<double>());
+    } else {
+        scale = readVec3(t, "scale", scale, where);
+    }
+    glm::dmat4 m = glm::translate(glm::dmat4(1.0), translate);
+    glm::dvec3 axis(rotate);
+    if (rotate.w != 0 && glm::length(axis) > 0) {
+        m = glm::rotate(m, glm::radians(rotate.w), glm::normalize(axis));
+    }
+    return glm::scale(m, scale);
 }
 
-Material readMaterial(const json& j, const std::string& where) {
-  Material m;
-  m.Ke = readVec(j, "Ke", m.Ke, where);
-  m.Ka = readVec(j, "Ka", m.Ka, where);
-  m.Kd = readVec(j, "Kd", m.Kd, where);
-  m.Ks = readVec(j, "Ks", m.Ks, where);
-  m.shininess = readNumber(j, "shininess", m.shininess, where);
-  return m;
+// One of two string values at j[key]: true for `second`, false for `first` (the default).
+bool readChoice(const json& j, const char* key, const char* first, const char* second, const std::string& where)
+{
+    std::string v = readString(j, key, first, where);
+    if (v != first && v != second) {
+        throw Error(where + "." + key + ": expected \"" + first + "\" or \"" + second + "\", got \"" + v + "\"");
+    }
+    return v == second;
 }
 
-Scene loadScene(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw Error("cannot open scene file " + file.string());
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw Error(file.string() + ": invalid JSON: " + e.what());
-  }
-  if (!j.is_object()) throw Error(file.string() + ": the top level must be a JSON object");
-
-  Scene s;
-  if (j.contains("image")) {
-    const json& im = j["image"];
-    s.width = int(readNumber(im, "width", s.width, "image"));
-    s.height = int(readNumber(im, "height", s.height, "image"));
-    s.background = readVec(im, "background", s.background, "image");
-  }
-  if (j.contains("camera")) {
-    const json& c = j["camera"];
-    Camera cam;
-    cam.eye = readVec3(c, "eye", cam.eye, "camera");
-    cam.target = readVec3(c, "target", cam.target, "camera");
-    cam.up = readVec3(c, "up", cam.up, "camera");
-    cam.fovyDeg = readNumber(c, "fovy_deg", cam.fovyDeg, "camera");
-    cam.zNear = readNumber(c, "near", cam.zNear, "camera");
-    cam.zFar = readNumber(c, "far", cam.zFar, "camera");
-    s.camera = cam;
-  }
-
-  if (!j.contains("lights")) {
-    s.lights.push_back(Light{});
-  } else {
-    const json& ls = j["lights"];
-    if (!ls.is_array()) throw Error("lights: expected an array");
-    if (ls.size() > size_t(kMaxLights)) {
-      throw Error("lights: " + std::to_string(ls.size()) + " lights, at most " +
-                  std::to_string(kMaxLights) + " are supported");
+Material readMaterial(const json& j, const std::string& where, const fs::path& folder)
+{
+    Material m;
+    m.name = readString(j, "name", "", where);
+    m.Ke = readVec(j, "Ke", m.Ke, where);
+    m.Ka = readVec(j, "Ka", m.Ka, where);
+    m.Kd = readVec(j, "Kd", m.Kd, where);
+    m.Ks = readVec(j, "Ks", m.Ks, where);
+    m.shininess = readNumber(j, "shininess", m.shininess, where);
+    auto map = [&](const char* key) -> fs::path {
+        std::string file = readString(j, key, "", where);
+        if (file.empty())
+            return {};
+        return (fs::path(file).is_absolute() ? fs::path(file) : folder / file).lexically_normal();
+    };
+    m.baseMap = map("base_map");
+    m.secondMap = map("second_map");
+    m.maskMap = map("mask_map");
+    if (!m.secondMap.empty() && m.baseMap.empty()) {
+        throw Error(where + ".second_map: needs a base_map to combine with");
     }
-    for (size_t i = 0; i < ls.size(); ++i) {
-      std::string where = "lights[" + std::to_string(i) + "]";
-      Light l;
-      l.position = readVec(ls[i], "position", l.position, where);
-      std::string space = readString(ls[i], "space", "view", where);
-      if (space != "view" && space != "world") {
-        throw Error(where + ".space: expected \"view\" or \"world\", got \"" + space + "\"");
-      }
-      l.worldSpace = space == "world";
-      l.ambient = readVec(ls[i], "ambient", l.ambient, where);
-      l.diffuse = readVec(ls[i], "diffuse", l.diffuse, where);
-      l.specular = readVec(ls[i], "specular", l.specular, where);
-      l.attenuation = readVec3(ls[i], "attenuation", l.attenuation, where);
-      s.lights.push_back(l);
+    m.combineAdd = readChoice(j, "combine", "multiply", "add", where);
+    m.maskThreshold = readNumber(j, "mask_threshold", m.maskThreshold, where);
+    if (!(m.maskThreshold >= 0 && m.maskThreshold <= 1)) {
+        throw Error(where + ".mask_threshold: expected a number in [0, 1], got " + std::to_string(m.maskThreshold));
     }
-  }
+    m.replace = readChoice(j, "texture_mode", "modulate", "replace", where);
+    m.clamp = readChoice(j, "wrap", "repeat", "clamp", where);
+    m.nearest = readChoice(j, "filter", "linear", "nearest", where);
+    // Generated mappings are clshade's own; ignoring the key would render a different image.
+    if (readString(j, "uv", "mesh", where) != "mesh") {
+        throw Error(where + ".uv: only \"mesh\" (the file's texture coordinates) is supported");
+    }
+    return m;
+}
 
-  std::map<std::string, Material> materials;
-  if (j.contains("materials")) {
-    if (!j["materials"].is_array()) throw Error("materials: expected an array");
-    for (size_t i = 0; i < j["materials"].size(); ++i) {
-      const json& m = j["materials"][i];
-      std::string where = "materials[" + std::to_string(i) + "]";
-      materials[readString(m, "name", "", where)] = readMaterial(m, where);
+Scene loadScene(const fs::path& file)
+{
+    std::ifstream in(file);
+    if (!in)
+        throw Error("cannot open scene file " + file.string());
+    json j;
+    try {
+        j = json::parse(in);
+    } catch (const json::parse_error& e) {
+        throw Error(file.string() + ": invalid JSON: " + e.what());
     }
-  }
+    if (!j.is_object())
+        throw Error(file.string() + ": the top level must be a JSON object");
 
-  if (!j.contains("objects") || !j["objects"].is_array() || j["objects"].empty()) {
-    throw Error(file.string() + ": \"objects\" must be a non-empty array");
-  }
-  const fs::path folder = file.parent_path();
-  for (size_t i = 0; i < j["objects"].size(); ++i) {
-    const json& o = j["objects"][i];
-    std::string where = "objects[" + std::to_string(i) + "]";
-    Object obj;
-    std::string mesh = readString(o, "mesh", "", where);
-    if (mesh.empty()) throw Error(where + ".mesh: missing");
-    obj.mesh = (fs::path(mesh).is_absolute() ? fs::path(mesh) : folder / mesh).lexically_normal();
-    if (o.contains("material")) {
-      std::string name = readString(o, "material", "", where);
-      auto it = materials.find(name);
-      if (it == materials.end()) {
-        throw Error(where + ".material: no material named \"" + name + "\" in \"materials\"");
-      }
-      obj.material = it->second;
+    Scene s;
+    if (j.contains("image")) {
+        const json& im = j["image"];
+        s.width = int(readNumber(im, "width", s.width, "image"));
+        s.height = int(readNumber(im, "height", s.height, "image"));
+        s.background = readVec(im, "background", s.background, "image");
     }
-    if (o.contains("transform")) obj.model = readTransform(o["transform"], where + ".transform");
-    std::string cull = readString(o, "cull", "none", where);
-    obj.cull = cull == "back" ? Cull::Back : cull == "front" ? Cull::Front : Cull::None;
-    s.objects.push_back(obj);
-  }
-  return s;
+    if (j.contains("camera")) {
+        const json& c = j["camera"];
+        Camera cam;
+        cam.eye = readVec3(c, "eye", cam.eye, "camera");
+        cam.target = readVec3(c, "target", cam.target, "camera");
+        cam.up = readVec3(c, "up", cam.up, "camera");
+        cam.fovyDeg = readNumber(c, "fovy_deg", cam.fovyDeg, "camera");
+        cam.zNear = readNumber(c, "near", cam.zNear, "camera");
+        cam.zFar = readNumber(c, "far", cam.zFar, "camera");
+        s.camera = cam;
+    }
+
+    if (!j.contains("lights")) {
+        s.lights.push_back(Light{});
+    } else {
+        const json& ls = j["lights"];
+        if (!ls.is_array())
+            throw Error("lights: expected an array");
+        if (ls.size() > size_t(kMaxLights)) {
+            throw Error("lights: " + std::to_string(ls.size()) + " lights, at most " + std::to_string(kMaxLights) +
+                        " are supported");
+        }
+        for (size_t i = 0; i < ls.size(); ++i) {
+            std::string where = "lights[" + std::to_string(i) + "]";
+            Light l;
+            l.position = readVec(ls[i], "position", l.position, where);
+            std::string space = readString(ls[i], "space", "view", where);
+            if (space != "view" && space != "world") {
+                throw Error(where + ".space: expected \"view\" or \"world\", got \"" + space + "\"");
+            }
+            l.worldSpace = space == "world";
+            l.ambient = readVec(ls[i], "ambient", l.ambient, where);
+            l.diffuse = readVec(ls[i], "diffuse", l.diffuse, where);
+            l.specular = readVec(ls[i], "specular", l.specular, where);
+            l.attenuation = readVec3(ls[i], "attenuation", l.attenuation, where);
+            s.lights.push_back(l);
+        }
+    }
+
+    std::map<std::string, Material> materials;
+    if (j.contains("materials")) {
+        if (!j["materials"].is_array())
+            throw Error("materials: expected an array");
+        for (size_t i = 0; i < j["materials"].size(); ++i) {
+            const json& m = j["materials"][i];
+            std::string where = "materials[" + std::to_string(i) + "]";
+            Material material = readMaterial(m, where, file.parent_path());
+            materials[material.name] = material;
+        }
+    }
+
+    if (!j.contains("objects") || !j["objects"].is_array() || j["objects"].empty()) {
+        throw Error(file.string() + ": \"objects\" must be a non-empty array");
+    }
+    const fs::path folder = file.parent_path();
+    for (size_t i = 0; i < j["objects"].size(); ++i) {
+        const json& o = j["objects"][i];
+        std::string where = "objects[" + std::to_string(i) + "]";
+        Object obj;
+        std::string mesh = readString(o, "mesh", "", where);
+        if (mesh.empty())
+            throw Error(where + ".mesh: missing");
+        obj.mesh = (fs::path(mesh).is_absolute() ? fs::path(mesh) : folder / mesh).lexically_normal();
+        if (o.contains("material")) {
+            std::string name = readString(o, "material", "", where);
+            auto it = materials.find(name);
+            if (it == materials.end()) {
+                throw Error(where + ".material: no material named \"" + name + "\" in \"materials\"");
+            }
+            obj.material = it->second;
+        }
+        if (o.contains("transform"))
+            obj.model = readTransform(o["transform"], where + ".transform");
+        std::string cull = readString(o, "cull", "none", where);
+        obj.cull = cull == "back" ? Cull::Back : cull == "front" ? Cull::Front : Cull::None;
+        s.objects.push_back(obj);
+    }
+    return s;
 }
 
 // ------------------------------------------------------------------------------------------------
 // Meshes
 // ------------------------------------------------------------------------------------------------
-using OmMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+using OmTriMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+// For meshes that need texture coordinates: OpenMesh's TriMesh triangulates a polygon before
+// its reader assigns the per-corner texture coordinates and then puts them on the wrong
+// halfedges, so textured meshes are read as polygons and triangulated here.
+using OmPolyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 
 struct Mesh {
-  std::vector<float> vertices;  // interleaved position.xyz, normal.xyz
-  std::vector<uint32_t> indices;
-  size_t vertexCount() const { return vertices.size() / 6; }
-  size_t triangleCount() const { return indices.size() / 3; }
-  glm::dvec3 position(size_t v) const {
-    return {vertices[6 * v], vertices[6 * v + 1], vertices[6 * v + 2]};
-  }
+    // Interleaved position.xyz, normal.xyz and, when withUvs, uv: `stride` floats a vertex.
+    std::vector<float> vertices;
+    std::vector<uint32_t> indices;
+    bool withUvs = false;
+    size_t stride() const { return withUvs ? 8 : 6; }
+    size_t vertexCount() const { return vertices.size() / stride(); }
+    size_t triangleCount() const { return indices.size() / 3; }
+    glm::dvec3 position(size_t v) const
+    {
+        const float* p = &vertices[stride() * v];
+        return {p[0], p[1], p[2]};
+    }
 };
 
-// Loads any format OpenMesh reads (polygons are triangulated). Normals from the file are used
-// (normalised) when it has them; otherwise area-weighted vertex normals are computed: the sum of
-// the unnormalised face cross products around each vertex, normalised. Texture coordinates are
-// requested from OpenMesh but not used.
-Mesh loadMesh(const fs::path& path) {
-  OmMesh om;
-  om.request_vertex_normals();
-  om.request_vertex_texcoords2D();
-  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal;
-  opt += OpenMesh::IO::Options::VertexTexCoord;
-  if (!fs::exists(path)) throw Error("mesh file not found: " + path.string());
-  if (!OpenMesh::IO::read_mesh(om, path.string(), opt)) {
-    throw Error("cannot read mesh " + path.string());
-  }
-  const bool fileNormals = opt.check(OpenMesh::IO::Options::VertexNormal);
-
-  Mesh mesh;
-  mesh.vertices.resize(6 * om.n_vertices());
-  for (auto v : om.vertices()) {
-    const auto& p = om.point(v);
-    for (int k = 0; k < 3; ++k) mesh.vertices[6 * v.idx() + k] = p[k];
-  }
-  mesh.indices.reserve(3 * om.n_faces());
-  for (auto f : om.faces()) {
-    for (auto v : om.fv_range(f)) mesh.indices.push_back(uint32_t(v.idx()));
-  }
-  if (mesh.indices.size() % 3 != 0) throw Error("mesh " + path.string() + ": non-triangle face");
-
-  // Area-weighted normals, needed where the file has none. OpenMesh also adds vertices of its
-  // own (copies of a vertex on a "complex edge") that get no file normal: those use these too.
-  std::vector<glm::dvec3> areaNormals(om.n_vertices(), glm::dvec3(0));
-  for (size_t t = 0; t < mesh.indices.size(); t += 3) {
-    uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-    glm::dvec3 pa = mesh.position(a), pb = mesh.position(b), pc = mesh.position(c);
-    glm::dvec3 n = glm::cross(pb - pa, pc - pa);  // length = 2 * area
-    areaNormals[a] += n;
-    areaNormals[b] += n;
-    areaNormals[c] += n;
-  }
-  size_t computed = 0;
-  for (auto v : om.vertices()) {
-    glm::dvec3 n = areaNormals[v.idx()];
-    const auto& fn = om.normal(v);
-    if (fileNormals && fn.sqrnorm() > 0) {
-      n = {fn[0], fn[1], fn[2]};
-    } else {
-      ++computed;
+// Loads any format OpenMesh reads; polygons become fans from their first corner (as TriMesh
+// does). Normals from the file are used (normalised) when it has them; otherwise area-weighted
+// vertex normals are computed: the sum of the unnormalised face cross products around each
+// vertex, normalised. With `withUvs`, texture coordinates come from the file, per corner (OBJ
+// vt) or per vertex, and a vertex whose corners have different ones is split into one vertex
+// per distinct coordinate (normals stay those of the welded vertex, so seams stay invisible);
+// a file without any is an error.
+template <class OmMesh>
+Mesh loadMeshAs(const fs::path& path, bool withUvs)
+{
+    OmMesh om;
+    om.request_vertex_normals();
+    om.request_vertex_texcoords2D();
+    if (withUvs)
+        om.request_halfedge_texcoords2D();
+    OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal;
+    opt += OpenMesh::IO::Options::VertexTexCoord;
+    if (withUvs)
+        opt += OpenMesh::IO::Options::FaceTexCoord;
+    if (!fs::exists(path))
+        throw Error("mesh file not found: " + path.string());
+    if (!OpenMesh::IO::read_mesh(om, path.string(), opt)) {
+        throw Error("cannot read mesh " + path.string());
     }
-    double len = glm::length(n);
-    n = len > 0 ? n / len : glm::dvec3(0, 0, 1);  // a vertex in no triangle
-    for (int k = 0; k < 3; ++k) mesh.vertices[6 * v.idx() + 3 + k] = float(n[k]);
-  }
-  std::cerr << "mesh " << path.string() << ": " << mesh.vertexCount() << " vertices, "
-            << mesh.triangleCount() << " triangles, normals ";
-  if (!fileNormals) {
-    std::cerr << "computed (area-weighted)\n";
-  } else {
-    std::cerr << "from the file (" << computed << " vertices without one: area-weighted)\n";
-  }
-  return mesh;
+    const bool fileNormals = opt.check(OpenMesh::IO::Options::VertexNormal);
+    const bool cornerUvs = withUvs && opt.check(OpenMesh::IO::Options::FaceTexCoord);
+    const bool vertexUvs = withUvs && opt.check(OpenMesh::IO::Options::VertexTexCoord);
+    if (withUvs && !cornerUvs && !vertexUvs) {
+        throw Error("mesh " + path.string() +
+                    " has no texture coordinates, and its material maps "
+                    "a texture");
+    }
+
+    // Output vertices: one per distinct (OpenMesh vertex, uv) pair; source[] is the former.
+    std::map<std::tuple<int, float, float>, uint32_t> remap;
+    std::vector<int> source;
+    std::vector<glm::vec2> uvs;
+    std::vector<uint32_t> triangles; // OpenMesh vertex indices, 3 per triangle
+    auto addVertex = [&](int v, glm::vec2 uv) {
+        auto [it, inserted] = remap.try_emplace(std::make_tuple(v, uv.x, uv.y), uint32_t(source.size()));
+        if (inserted) {
+            source.push_back(v);
+            uvs.push_back(uv);
+        }
+        return it->second;
+    };
+    // Without uvs the output vertices are OpenMesh's, in its order.
+    if (!withUvs) {
+        for (auto v : om.vertices())
+            addVertex(v.idx(), glm::vec2(0));
+    }
+    Mesh mesh;
+    mesh.withUvs = withUvs;
+    mesh.indices.reserve(3 * om.n_faces());
+    std::vector<uint32_t> corners, cornerSources;
+    for (auto f : om.faces()) {
+        corners.clear();
+        cornerSources.clear();
+        for (auto he : om.fh_range(f)) {
+            auto v = om.to_vertex_handle(he);
+            glm::vec2 uv(0);
+            if (cornerUvs) {
+                uv = {om.texcoord2D(he)[0], om.texcoord2D(he)[1]};
+            } else if (vertexUvs) {
+                uv = {om.texcoord2D(v)[0], om.texcoord2D(v)[1]};
+            }
+            corners.push_back(addVertex(v.idx(), uv));
+            cornerSources.push_back(uint32_t(v.idx()));
+        }
+        for (size_t k = 1; k + 1 < corners.size(); ++k) {
+            mesh.indices.insert(mesh.indices.end(), {corners[0], corners[k], corners[k + 1]});
+            triangles.insert(triangles.end(), {cornerSources[0], cornerSources[k], cornerSources[k + 1]});
+        }
+    }
+    // Vertices in no face still count for the framing camera, as they did before.
+    std::vector<bool> used(om.n_vertices(), false);
+    for (int v : source)
+        used[size_t(v)] = true;
+    for (auto v : om.vertices()) {
+        if (!used[size_t(v.idx())])
+            addVertex(v.idx(), glm::vec2(0));
+    }
+
+    // Area-weighted normals over the welded mesh, needed where the file has none. OpenMesh also
+    // adds vertices of its own (copies of a vertex on a "complex edge") that get no file normal:
+    // those use these too.
+    auto point = [&](uint32_t v) {
+        const auto& p = om.point(typename OmMesh::VertexHandle(int(v)));
+        return glm::dvec3(p[0], p[1], p[2]);
+    };
+    std::vector<glm::dvec3> normals(om.n_vertices(), glm::dvec3(0));
+    for (size_t t = 0; t < triangles.size(); t += 3) {
+        uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
+        glm::dvec3 n = glm::cross(point(b) - point(a), point(c) - point(a)); // length = 2 * area
+        normals[a] += n;
+        normals[b] += n;
+        normals[c] += n;
+    }
+    size_t computed = 0;
+    for (auto v : om.vertices()) {
+        glm::dvec3& n = normals[v.idx()];
+        const auto& fn = om.normal(v);
+        if (fileNormals && fn.sqrnorm() > 0) {
+            n = {fn[0], fn[1], fn[2]};
+        } else {
+            ++computed;
+        }
+        double len = glm::length(n);
+        n = len > 0 ? n / len : glm::dvec3(0, 0, 1); // a vertex in no triangle
+    }
+
+    const size_t stride = mesh.stride();
+    mesh.vertices.resize(stride * source.size());
+    for (size_t i = 0; i < source.size(); ++i) {
+        float* out = &mesh.vertices[stride * i];
+        const glm::dvec3 p = point(uint32_t(source[i])), n = normals[size_t(source[i])];
+        for (int k = 0; k < 3; ++k) {
+            out[k] = float(p[k]);
+            out[3 + k] = float(n[k]);
+        }
+        if (withUvs) {
+            out[6] = uvs[i].x;
+            out[7] = uvs[i].y;
+        }
+    }
+    std::cerr << "mesh " << path.string() << ": " << mesh.vertexCount() << " vertices";
+    if (withUvs) {
+        std::cerr << " (" << om.n_vertices() << " before splitting at texture seams), uvs per "
+                  << (cornerUvs ? "corner" : "vertex");
+    }
+    std::cerr << ", " << mesh.triangleCount() << " triangles, normals ";
+    if (!fileNormals) {
+        std::cerr << "computed (area-weighted)\n";
+    } else {
+        std::cerr << "from the file (" << computed << " vertices without one: area-weighted)\n";
+    }
+    return mesh;
+}
+
+// Untextured meshes are read as before texturing existed (TriMesh); textured ones as polygons.
+Mesh loadMesh(const fs::path& path, bool withUvs)
+{
+    return withUvs ? loadMeshAs<OmPolyMesh>(path, true) : loadMeshAs<OmTriMesh>(path, false);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -387,41 +552,45 @@ Mesh loadMesh(const fs::path& path) {
 
 // Frames the world-space bounding sphere of all objects (centre of their box, radius to the
 // farthest vertex), looking down -Z, with a 10 % margin for the narrower of the two fields of view.
-Camera frameObjects(const Scene& scene, const std::vector<const Mesh*>& meshes, double aspect) {
-  glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
-  std::vector<glm::dvec3> world;
-  for (size_t i = 0; i < scene.objects.size(); ++i) {
-    for (size_t v = 0; v < meshes[i]->vertexCount(); ++v) {
-      glm::dvec3 p = glm::dvec3(scene.objects[i].model * glm::dvec4(meshes[i]->position(v), 1));
-      lo = glm::min(lo, p);
-      hi = glm::max(hi, p);
-      world.push_back(p);
+Camera frameObjects(const Scene& scene, const std::vector<const Mesh*>& meshes, double aspect)
+{
+    glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+    std::vector<glm::dvec3> world;
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        for (size_t v = 0; v < meshes[i]->vertexCount(); ++v) {
+            glm::dvec3 p = glm::dvec3(scene.objects[i].model * glm::dvec4(meshes[i]->position(v), 1));
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+            world.push_back(p);
+        }
     }
-  }
-  Camera cam;
-  glm::dvec3 c = world.empty() ? glm::dvec3(0) : 0.5 * (lo + hi);
-  double r = 0;
-  for (const auto& p : world) r = std::max(r, glm::length(p - c));
-  if (r == 0) r = 1;
-  double halfFovy = glm::radians(cam.fovyDeg) / 2;
-  double halfFov = std::min(halfFovy, std::atan(std::tan(halfFovy) * aspect));
-  double dist = r / std::sin(halfFov) * 1.1;
-  cam.target = c;
-  cam.eye = c + glm::dvec3(0, 0, dist);
-  cam.up = {0, 1, 0};
-  cam.zNear = std::max(dist - 2 * r, dist * 1e-3);
-  cam.zFar = dist + 2 * r;
-  return cam;
+    Camera cam;
+    glm::dvec3 c = world.empty() ? glm::dvec3(0) : 0.5 * (lo + hi);
+    double r = 0;
+    for (const auto& p : world)
+        r = std::max(r, glm::length(p - c));
+    if (r == 0)
+        r = 1;
+    double halfFovy = glm::radians(cam.fovyDeg) / 2;
+    double halfFov = std::min(halfFovy, std::atan(std::tan(halfFovy) * aspect));
+    double dist = r / std::sin(halfFov) * 1.1;
+    cam.target = c;
+    cam.eye = c + glm::dvec3(0, 0, dist);
+    cam.up = {0, 1, 0};
+    cam.zNear = std::max(dist - 2 * r, dist * 1e-3);
+    cam.zFar = dist + 2 * r;
+    return cam;
 }
 
-std::string cameraJson(const Camera& c) {
-  json j = {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
-            {"target", {c.target.x, c.target.y, c.target.z}},
-            {"up", {c.up.x, c.up.y, c.up.z}},
-            {"fovy_deg", c.fovyDeg},
-            {"near", c.zNear},
-            {"far", c.zFar}};
-  return j.dump();
+std::string cameraJson(const Camera& c)
+{
+    json j = {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
+              {"target", {c.target.x, c.target.y, c.target.z}},
+              {"up", {c.up.x, c.up.y, c.up.z}},
+              {"fovy_deg", c.fovyDeg},
+              {"near", c.zNear},
+              {"far", c.zFar}};
+    return j.dump();
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -429,6 +598,14 @@ std::string cameraJson(const Camera& c) {
 //   colour = Ke + sum_i [ Ka*La_i + att_i * (Kd*Ld_i*max(N.L,0) + Ks*Ls_i*max(R.V,0)^shininess) ]
 // component-wise RGBA; the specular term is not gated by N.L; shininess 0 means power 1; the
 // framebuffer clamps to [0,1].
+//
+// Textures (the classic textured GLSL shaders; texture() is GLSL 1.30's name for texture2D()):
+//   T = texture(base, uv), times or plus texture(second, uv)
+//   modulate: colour = Ke + lit * T, lit = sum_i [ Ka*La_i + att_i * (...) ];  replace: colour = T
+//   mask: if (texture(mask, uv).r < threshold) { colour as above } else discard;
+// Per vertex, the vertex shader lights (lit, without Ke) and the fragment shader samples and
+// combines: Ke + interpolated lit * T. Each program is compiled for the maps it uses (BASE_MAP,
+// SECOND_MAP, MASK_MAP defined or not): without any, it is the untextured shader exactly.
 // ------------------------------------------------------------------------------------------------
 const char* kLightingGlsl = R"(
 const int MAX_LIGHTS = 16;
@@ -441,11 +618,11 @@ uniform vec3 uLightAtten[MAX_LIGHTS];  // kc, kl, kq
 uniform vec4 uKe, uKa, uKd, uKs;
 uniform float uShininess;
 
-// P: view-space position, n: view-space normal (not necessarily unit).
-vec4 shade(vec3 P, vec3 n) {
+// Adds every light's terms to `colour`. P: view-space position, n: view-space normal (not
+// necessarily unit).
+vec4 addLights(vec4 colour, vec3 P, vec3 n) {
   vec3 N = normalize(n);
   vec3 V = normalize(-P);
-  vec4 colour = uKe;
   for (int i = 0; i < uNumLights; ++i) {
     vec3 L;
     float att;
@@ -465,6 +642,35 @@ vec4 shade(vec3 P, vec3 n) {
   }
   return colour;
 }
+
+vec4 shade(vec3 P, vec3 n) { return addLights(uKe, P, n); }
+)";
+
+// The samplers of the fragment shaders. Texture unit 0: base, 1: second, 2: mask.
+const char* kTextureGlsl = R"(
+#if defined(BASE_MAP) || defined(MASK_MAP)
+in vec2 vUV;
+#endif
+#ifdef BASE_MAP
+uniform sampler2D uBaseMap;
+uniform bool uReplace;  // texture_mode "replace"
+#ifdef SECOND_MAP
+uniform sampler2D uSecondMap;
+uniform bool uCombineAdd;  // combine "add" (else "multiply")
+#endif
+vec4 textureColour(vec2 uv) {
+  vec4 tex = texture(uBaseMap, uv);
+#ifdef SECOND_MAP
+  vec4 second = texture(uSecondMap, uv);
+  tex = uCombineAdd ? tex + second : tex * second;
+#endif
+  return tex;
+}
+#endif
+#ifdef MASK_MAP
+uniform sampler2D uMaskMap;
+uniform float uMaskThreshold;
+#endif
 )";
 
 const char* kVertexPixelMode = R"(
@@ -475,10 +681,17 @@ uniform mat4 uProjection;
 uniform mat3 uNormalMatrix;
 out vec3 vPosition;  // view space
 out vec3 vNormal;    // view space, unnormalised
+#if defined(BASE_MAP) || defined(MASK_MAP)
+in vec2 aUV;
+out vec2 vUV;
+#endif
 void main() {
   vec4 P = uModelView * vec4(aPosition, 1.0);
   vPosition = P.xyz;
   vNormal = uNormalMatrix * aNormal;
+#if defined(BASE_MAP) || defined(MASK_MAP)
+  vUV = aUV;
+#endif
   gl_Position = uProjection * P;
 }
 )";
@@ -487,7 +700,20 @@ const char* kFragmentPixelMode = R"(
 in vec3 vPosition;
 in vec3 vNormal;
 out vec4 fragColour;
-void main() { fragColour = shade(vPosition, vNormal); }
+void main() {
+#ifdef MASK_MAP
+  if (texture(uMaskMap, vUV).r < uMaskThreshold) {
+#endif
+#ifdef BASE_MAP
+  vec4 tex = textureColour(vUV);
+  fragColour = uReplace ? tex : uKe + addLights(vec4(0.0), vPosition, vNormal) * tex;
+#else
+  fragColour = shade(vPosition, vNormal);
+#endif
+#ifdef MASK_MAP
+  } else discard;
+#endif
+}
 )";
 
 const char* kVertexVertexMode = R"(
@@ -496,10 +722,21 @@ in vec3 aNormal;
 uniform mat4 uModelView;
 uniform mat4 uProjection;
 uniform mat3 uNormalMatrix;
-smooth out vec4 vColour;
+smooth out vec4 vColour;  // with BASE_MAP the lit part only (no Ke), else the colour
+#if defined(BASE_MAP) || defined(MASK_MAP)
+in vec2 aUV;
+out vec2 vUV;
+#endif
 void main() {
   vec4 P = uModelView * vec4(aPosition, 1.0);
+#ifdef BASE_MAP
+  vColour = addLights(vec4(0.0), P.xyz, uNormalMatrix * aNormal);
+#else
   vColour = shade(P.xyz, uNormalMatrix * aNormal);
+#endif
+#if defined(BASE_MAP) || defined(MASK_MAP)
+  vUV = aUV;
+#endif
   gl_Position = uProjection * P;
 }
 )";
@@ -507,61 +744,190 @@ void main() {
 const char* kFragmentVertexMode = R"(
 smooth in vec4 vColour;
 out vec4 fragColour;
-void main() { fragColour = vColour; }
+#ifdef BASE_MAP
+uniform vec4 uKe;
+#endif
+void main() {
+#ifdef MASK_MAP
+  if (texture(uMaskMap, vUV).r < uMaskThreshold) {
+#endif
+#ifdef BASE_MAP
+  vec4 tex = textureColour(vUV);
+  fragColour = uReplace ? tex : uKe + vColour * tex;
+#else
+  fragColour = vColour;
+#endif
+#ifdef MASK_MAP
+  } else discard;
+#endif
+}
 )";
 
-GLuint compileShader(GLenum type, const std::vector<const char*>& parts, const char* name) {
-  GLuint s = gl.CreateShader(type);
-  gl.ShaderSource(s, GLsizei(parts.size()), parts.data(), nullptr);
-  gl.CompileShader(s);
-  GLint ok = 0, logLength = 0;
-  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  gl.GetShaderiv(s, GL_INFO_LOG_LENGTH, &logLength);
-  if (!ok) {
-    std::string log(size_t(std::max(logLength, 1)), '\0');
-    gl.GetShaderInfoLog(s, GLsizei(log.size()), nullptr, log.data());
-    gl.DeleteShader(s);
-    throw Error(std::string("cannot compile the ") + name + " shader:\n" + log);
-  }
-  return s;
+GLuint compileShader(GLenum type, const std::vector<const char*>& parts, const char* name)
+{
+    GLuint s = gl.CreateShader(type);
+    gl.ShaderSource(s, GLsizei(parts.size()), parts.data(), nullptr);
+    gl.CompileShader(s);
+    GLint ok = 0, logLength = 0;
+    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    gl.GetShaderiv(s, GL_INFO_LOG_LENGTH, &logLength);
+    if (!ok) {
+        std::string log(size_t(std::max(logLength, 1)), '\0');
+        gl.GetShaderInfoLog(s, GLsizei(log.size()), nullptr, log.data());
+        gl.DeleteShader(s);
+        throw Error(std::string("cannot compile the ") + name + " shader:\n" + log);
+    }
+    return s;
 }
 
-// Builds the program for `vertexMode` (Gouraud) or pixel mode (Phong). `versionLine` is
-// "#version 330 core\n" or, on a compatibility context, "#version 130\n": the sources are valid
-// in both.
-GLuint buildProgram(bool vertexMode, const char* versionLine) {
-  GLuint vs, fs;
-  if (vertexMode) {
-    vs = compileShader(GL_VERTEX_SHADER, {versionLine, kLightingGlsl, kVertexVertexMode},
-                       "vertex-mode vertex");
-    fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, kFragmentVertexMode},
-                       "vertex-mode fragment");
-  } else {
-    vs = compileShader(GL_VERTEX_SHADER, {versionLine, kVertexPixelMode}, "pixel-mode vertex");
-    fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, kLightingGlsl, kFragmentPixelMode},
-                       "pixel-mode fragment");
-  }
-  GLuint p = gl.CreateProgram();
-  gl.AttachShader(p, vs);
-  gl.AttachShader(p, fs);
-  gl.BindAttribLocation(p, 0, "aPosition");
-  gl.BindAttribLocation(p, 1, "aNormal");
-  gl.BindFragDataLocation(p, 0, "fragColour");
-  gl.LinkProgram(p);
-  gl.DeleteShader(vs);  // flagged; freed with the program
-  gl.DeleteShader(fs);
-  GLint ok = 0, logLength = 0;
-  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
-  gl.GetProgramiv(p, GL_INFO_LOG_LENGTH, &logLength);
-  if (!ok) {
-    std::string log(size_t(std::max(logLength, 1)), '\0');
-    gl.GetProgramInfoLog(p, GLsizei(log.size()), nullptr, log.data());
-    gl.DeleteProgram(p);
-    throw Error("cannot link the shader program:\n" + log);
-  }
-  checkGl("building the shader program");
-  return p;
+// Which maps a program samples.
+struct ProgramKey {
+    bool base = false, second = false, mask = false;
+    bool operator<(const ProgramKey& o) const
+    {
+        return std::tie(base, second, mask) < std::tie(o.base, o.second, o.mask);
+    }
+};
+
+ProgramKey programKey(const Material& m) { return {!m.baseMap.empty(), !m.secondMap.empty(), !m.maskMap.empty()}; }
+
+// Builds the program for `vertexMode` (Gouraud) or pixel mode (Phong), sampling the maps of
+// `key`. `versionLine` is "#version 330 core\n" or, on a compatibility context,
+// "#version 130\n": the sources are valid in both. Leaves the program in use.
+GLuint buildProgram(bool vertexMode, ProgramKey key, const char* versionLine)
+{
+    std::string defines;
+    if (key.base)
+        defines += "#define BASE_MAP 1\n";
+    if (key.second)
+        defines += "#define SECOND_MAP 1\n";
+    if (key.mask)
+        defines += "#define MASK_MAP 1\n";
+    const char* d = defines.c_str();
+    GLuint vs, fs;
+    if (vertexMode) {
+        vs = compileShader(GL_VERTEX_SHADER, {versionLine, d, kLightingGlsl, kVertexVertexMode}, "vertex-mode vertex");
+        fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, d, kTextureGlsl, kFragmentVertexMode},
+                           "vertex-mode fragment");
+    } else {
+        vs = compileShader(GL_VERTEX_SHADER, {versionLine, d, kVertexPixelMode}, "pixel-mode vertex");
+        fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, d, kLightingGlsl, kTextureGlsl, kFragmentPixelMode},
+                           "pixel-mode fragment");
+    }
+    GLuint p = gl.CreateProgram();
+    gl.AttachShader(p, vs);
+    gl.AttachShader(p, fs);
+    gl.BindAttribLocation(p, 0, "aPosition");
+    gl.BindAttribLocation(p, 1, "aNormal");
+    gl.BindAttribLocation(p, 2, "aUV");
+    gl.BindFragDataLocation(p, 0, "fragColour");
+    gl.LinkProgram(p);
+    gl.DeleteShader(vs); // flagged; freed with the program
+    gl.DeleteShader(fs);
+    GLint ok = 0, logLength = 0;
+    gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+    gl.GetProgramiv(p, GL_INFO_LOG_LENGTH, &logLength);
+    if (!ok) {
+        std::string log(size_t(std::max(logLength, 1)), '\0');
+        gl.GetProgramInfoLog(p, GLsizei(log.size()), nullptr, log.data());
+        gl.DeleteProgram(p);
+        throw Error("cannot link the shader program:\n" + log);
+    }
+    gl.UseProgram(p);
+    gl.Uniform1i(gl.GetUniformLocation(p, "uBaseMap"), 0);
+    gl.Uniform1i(gl.GetUniformLocation(p, "uSecondMap"), 1);
+    gl.Uniform1i(gl.GetUniformLocation(p, "uMaskMap"), 2);
+    checkGl("building the shader program");
+    return p;
 }
+
+// ------------------------------------------------------------------------------------------------
+// Textures
+// ------------------------------------------------------------------------------------------------
+
+// An image as an OpenGL texture without mipmaps: RGBA8 for 8-bit files (value / 255, no
+// gamma), RGBA32F otherwise. Grey becomes (g, g, g, 1), grey + alpha (g, g, g, a), RGB gets
+// alpha 1. Row 0 of a GL texture is t = 0, the image's bottom row, so the rows are uploaded
+// bottom first. One texture per (file, wrap, filter).
+class Texture {
+public:
+    Texture(const fs::path& file, bool clamp, bool nearest, const std::string& where)
+    {
+        const std::string name = file.string();
+        if (!fs::is_regular_file(file))
+            throw Error(where + ": no such image file \"" + name + "\"");
+        OIIO::ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1); // straight alpha, as stored
+        auto in = OIIO::ImageInput::open(name, &config);
+        if (!in)
+            throw Error(where + ": cannot read the image \"" + name + "\": " + OIIO::geterror());
+        const OIIO::ImageSpec& spec = in->spec();
+        const int w = spec.width, h = spec.height, nc = spec.nchannels;
+        if (w <= 0 || h <= 0 || nc <= 0)
+            throw Error(where + ": \"" + name + "\" is empty");
+        const bool bytes = spec.format == OIIO::TypeDesc::UINT8;
+        const size_t pixels = size_t(w) * size_t(h);
+        std::vector<uint8_t> raw;  // 8-bit files
+        std::vector<float> source; // others
+        bool ok;
+        if (bytes) {
+            raw.resize(pixels * size_t(nc));
+            ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, raw.data());
+        } else {
+            source.resize(pixels * size_t(nc));
+            ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, source.data());
+        }
+        if (!ok)
+            throw Error(where + ": cannot read the image \"" + name + "\": " + in->geterror());
+
+        // RGBA, bottom row first; `one` is the alpha of images without one.
+        auto expand = [&](const auto* src, auto* dst, auto one) {
+            for (int y = 0; y < h; ++y) {
+                const auto* row = src + size_t(h - 1 - y) * size_t(w) * size_t(nc);
+                for (int x = 0; x < w; ++x) {
+                    const auto* p = row + size_t(x) * size_t(nc);
+                    auto* q = dst + (size_t(y) * size_t(w) + size_t(x)) * 4;
+                    q[0] = p[0];
+                    q[1] = nc >= 3 ? p[1] : p[0];
+                    q[2] = nc >= 3 ? p[2] : p[0];
+                    q[3] = nc == 2 ? p[1] : nc >= 4 ? p[3] : one;
+                }
+            }
+        };
+        gl.GenTextures(1, &id_);
+        gl.BindTexture(GL_TEXTURE_2D, id_);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        if (bytes) {
+            std::vector<uint8_t> rgba(pixels * 4);
+            expand(raw.data(), rgba.data(), uint8_t(255));
+            gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+        } else {
+            std::vector<float> rgba(pixels * 4);
+            expand(source.data(), rgba.data(), 1.0f);
+            gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, rgba.data());
+        }
+        const GLint filter = nearest ? GL_NEAREST : GL_LINEAR, wrap = clamp ? GL_CLAMP_TO_EDGE : GL_REPEAT;
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0); // no mipmaps
+        gl.BindTexture(GL_TEXTURE_2D, 0);
+        checkGl("uploading a texture");
+        std::cerr << "texture " << name << ": " << w << "x" << h << ", " << nc << " channels, "
+                  << (bytes ? "RGBA8" : "RGBA32F") << ", " << (nearest ? "nearest" : "linear") << ", "
+                  << (clamp ? "clamp" : "repeat") << "\n";
+    }
+    ~Texture() { gl.DeleteTextures(1, &id_); }
+    Texture(const Texture&) = delete;
+    Texture& operator=(const Texture&) = delete;
+
+    GLuint id() const { return id_; }
+
+private:
+    GLuint id_ = 0;
+};
 
 // ------------------------------------------------------------------------------------------------
 // OSMesa context and framebuffer
@@ -570,334 +936,425 @@ GLuint buildProgram(bool vertexMode, const char* versionLine) {
 // An OSMesa context, current for its lifetime. Prefers OpenGL 3.3 core (GLSL 330); falls back to
 // a 3.0 compatibility context (GLSL 130).
 class Context {
- public:
-  Context() {
-    const int core[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                        OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                        OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-    ctx_ = OSMesaCreateContextAttribs(core, nullptr);
-    if (ctx_) {
-      glslVersion_ = "#version 330 core\n";
-    } else {
-      std::cerr << "warning: no OpenGL 3.3 core context; trying 3.0 compatibility, GLSL 130\n";
-      const int compat[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
-                            OSMESA_STENCIL_BITS, 0, OSMESA_ACCUM_BITS, 0,
-                            OSMESA_PROFILE, OSMESA_COMPAT_PROFILE,
-                            OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 0, 0};
-      ctx_ = OSMesaCreateContextAttribs(compat, nullptr);
-      glslVersion_ = "#version 130\n";
+public:
+    Context()
+    {
+        const int core[] = {OSMESA_FORMAT,
+                            OSMESA_RGBA,
+                            OSMESA_DEPTH_BITS,
+                            24,
+                            OSMESA_STENCIL_BITS,
+                            0,
+                            OSMESA_ACCUM_BITS,
+                            0,
+                            OSMESA_PROFILE,
+                            OSMESA_CORE_PROFILE,
+                            OSMESA_CONTEXT_MAJOR_VERSION,
+                            3,
+                            OSMESA_CONTEXT_MINOR_VERSION,
+                            3,
+                            0};
+        ctx_ = OSMesaCreateContextAttribs(core, nullptr);
+        if (ctx_) {
+            glslVersion_ = "#version 330 core\n";
+        } else {
+            std::cerr << "warning: no OpenGL 3.3 core context; trying 3.0 compatibility, GLSL 130\n";
+            const int compat[] = {OSMESA_FORMAT,
+                                  OSMESA_RGBA,
+                                  OSMESA_DEPTH_BITS,
+                                  24,
+                                  OSMESA_STENCIL_BITS,
+                                  0,
+                                  OSMESA_ACCUM_BITS,
+                                  0,
+                                  OSMESA_PROFILE,
+                                  OSMESA_COMPAT_PROFILE,
+                                  OSMESA_CONTEXT_MAJOR_VERSION,
+                                  3,
+                                  OSMESA_CONTEXT_MINOR_VERSION,
+                                  0,
+                                  0};
+            ctx_ = OSMesaCreateContextAttribs(compat, nullptr);
+            glslVersion_ = "#version 130\n";
+        }
+        if (!ctx_)
+            throw Error("cannot create an OSMesa context (OpenGL 3.3 core or 3.0 compat)");
+        // Rendering goes to an FBO (Framebuffer below); OSMesa's own buffer is only a placeholder.
+        // This keeps OSMesa's copy of its buffer to client memory, done at every glFinish, out of
+        // the timings.
+        if (!OSMesaMakeCurrent(ctx_, placeholder_, GL_UNSIGNED_BYTE, 1, 1)) {
+            OSMesaDestroyContext(ctx_);
+            throw Error("OSMesaMakeCurrent failed");
+        }
+        gl.load();
     }
-    if (!ctx_) throw Error("cannot create an OSMesa context (OpenGL 3.3 core or 3.0 compat)");
-    // Rendering goes to an FBO (Framebuffer below); OSMesa's own buffer is only a placeholder.
-    // This keeps OSMesa's copy of its buffer to client memory, done at every glFinish, out of
-    // the timings.
-    if (!OSMesaMakeCurrent(ctx_, placeholder_, GL_UNSIGNED_BYTE, 1, 1)) {
-      OSMesaDestroyContext(ctx_);
-      throw Error("OSMesaMakeCurrent failed");
-    }
-    gl.load();
-  }
-  ~Context() { OSMesaDestroyContext(ctx_); }
-  Context(const Context&) = delete;
-  Context& operator=(const Context&) = delete;
+    ~Context() { OSMesaDestroyContext(ctx_); }
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
 
-  const char* glslVersionLine() const { return glslVersion_; }
+    const char* glslVersionLine() const { return glslVersion_; }
 
- private:
-  OSMesaContext ctx_ = nullptr;
-  const char* glslVersion_ = nullptr;
-  unsigned char placeholder_[4] = {};
+private:
+    OSMesaContext ctx_ = nullptr;
+    const char* glslVersion_ = nullptr;
+    unsigned char placeholder_[4] = {};
 };
 
 // An RGBA8 colour + 24-bit depth framebuffer object, single-sampled, bound while it lives.
 class Framebuffer {
- public:
-  Framebuffer(int width, int height) {
-    gl.GenRenderbuffers(2, rbo_);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, rbo_[0]);
-    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, rbo_[1]);
-    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
-    gl.GenFramebuffers(1, &fbo_);
-    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rbo_[0]);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rbo_[1]);
-    GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
-    checkGl("creating the framebuffer");
-    if (status != GL_FRAMEBUFFER_COMPLETE) {
-      throw Error("framebuffer " + std::to_string(width) + "x" + std::to_string(height) +
-                  " is incomplete (status " + std::to_string(status) + ")");
+public:
+    Framebuffer(int width, int height)
+    {
+        gl.GenRenderbuffers(2, rbo_);
+        gl.BindRenderbuffer(GL_RENDERBUFFER, rbo_[0]);
+        gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+        gl.BindRenderbuffer(GL_RENDERBUFFER, rbo_[1]);
+        gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+        gl.GenFramebuffers(1, &fbo_);
+        gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rbo_[0]);
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rbo_[1]);
+        GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+        checkGl("creating the framebuffer");
+        if (status != GL_FRAMEBUFFER_COMPLETE) {
+            throw Error("framebuffer " + std::to_string(width) + "x" + std::to_string(height) +
+                        " is incomplete (status " + std::to_string(status) + ")");
+        }
     }
-  }
-  ~Framebuffer() {
-    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-    gl.DeleteFramebuffers(1, &fbo_);
-    gl.DeleteRenderbuffers(2, rbo_);
-  }
-  Framebuffer(const Framebuffer&) = delete;
-  Framebuffer& operator=(const Framebuffer&) = delete;
+    ~Framebuffer()
+    {
+        gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        gl.DeleteFramebuffers(1, &fbo_);
+        gl.DeleteRenderbuffers(2, rbo_);
+    }
+    Framebuffer(const Framebuffer&) = delete;
+    Framebuffer& operator=(const Framebuffer&) = delete;
 
- private:
-  GLuint fbo_ = 0, rbo_[2] = {0, 0};
+private:
+    GLuint fbo_ = 0, rbo_[2] = {0, 0};
 };
 
-// One mesh in GL buffers: a VBO of interleaved positions + normals, an index buffer, a VAO.
+// One mesh in GL buffers: a VBO of interleaved positions + normals (+ uvs, attribute 2), an
+// index buffer, a VAO.
 class GpuMesh {
- public:
-  explicit GpuMesh(const Mesh& m) : indexCount_(GLsizei(m.indices.size())) {
-    gl.GenVertexArrays(1, &vao_);
-    gl.BindVertexArray(vao_);
-    gl.GenBuffers(2, buffers_);
-    gl.BindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
-    gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(m.vertices.size() * sizeof(float)),
-                  m.vertices.data(), GL_STATIC_DRAW);
-    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers_[1]);
-    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(m.indices.size() * sizeof(uint32_t)),
-                  m.indices.data(), GL_STATIC_DRAW);
-    const GLsizei stride = 6 * sizeof(float);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
-    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                           reinterpret_cast<const void*>(3 * sizeof(float)));
-    gl.EnableVertexAttribArray(0);
-    gl.EnableVertexAttribArray(1);
-    gl.BindVertexArray(0);
-    checkGl("uploading a mesh");
-  }
-  ~GpuMesh() {
-    gl.DeleteVertexArrays(1, &vao_);
-    gl.DeleteBuffers(2, buffers_);
-  }
-  GpuMesh(const GpuMesh&) = delete;
-  GpuMesh& operator=(const GpuMesh&) = delete;
+public:
+    explicit GpuMesh(const Mesh& m) : indexCount_(GLsizei(m.indices.size()))
+    {
+        gl.GenVertexArrays(1, &vao_);
+        gl.BindVertexArray(vao_);
+        gl.GenBuffers(2, buffers_);
+        gl.BindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(m.vertices.size() * sizeof(float)), m.vertices.data(),
+                      GL_STATIC_DRAW);
+        gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers_[1]);
+        gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(m.indices.size() * sizeof(uint32_t)), m.indices.data(),
+                      GL_STATIC_DRAW);
+        const GLsizei stride = GLsizei(m.stride() * sizeof(float));
+        gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+        gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(3 * sizeof(float)));
+        gl.EnableVertexAttribArray(0);
+        gl.EnableVertexAttribArray(1);
+        if (m.withUvs) {
+            gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(6 * sizeof(float)));
+            gl.EnableVertexAttribArray(2);
+        }
+        gl.BindVertexArray(0);
+        checkGl("uploading a mesh");
+    }
+    ~GpuMesh()
+    {
+        gl.DeleteVertexArrays(1, &vao_);
+        gl.DeleteBuffers(2, buffers_);
+    }
+    GpuMesh(const GpuMesh&) = delete;
+    GpuMesh& operator=(const GpuMesh&) = delete;
 
-  void draw() const {
-    gl.BindVertexArray(vao_);
-    gl.DrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
-  }
+    void draw() const
+    {
+        gl.BindVertexArray(vao_);
+        gl.DrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
+    }
 
- private:
-  GLuint vao_ = 0, buffers_[2] = {0, 0};
-  GLsizei indexCount_ = 0;
+private:
+    GLuint vao_ = 0, buffers_[2] = {0, 0};
+    GLsizei indexCount_ = 0;
 };
 
 // ------------------------------------------------------------------------------------------------
 // Drawing
 // ------------------------------------------------------------------------------------------------
-void setUniform(GLuint prog, const char* name, const glm::dvec4& v) {
-  glm::vec4 x(v);
-  gl.Uniform4fv(gl.GetUniformLocation(prog, name), 1, glm::value_ptr(x));
+void setUniform(GLuint prog, const char* name, const glm::dvec4& v)
+{
+    glm::vec4 x(v);
+    gl.Uniform4fv(gl.GetUniformLocation(prog, name), 1, glm::value_ptr(x));
 }
 
 // Uploads the lights, transformed to view space. Constant for the whole run.
-void setLights(GLuint prog, const std::vector<Light>& lights, const glm::dmat4& view) {
-  std::vector<glm::vec4> pos, amb, dif, spe;
-  std::vector<glm::vec3> att;
-  for (const Light& l : lights) {
-    pos.push_back(glm::vec4(l.worldSpace ? view * l.position : l.position));
-    amb.push_back(glm::vec4(l.ambient));
-    dif.push_back(glm::vec4(l.diffuse));
-    spe.push_back(glm::vec4(l.specular));
-    att.push_back(glm::vec3(l.attenuation));
-  }
-  const GLsizei n = GLsizei(lights.size());
-  gl.Uniform1i(gl.GetUniformLocation(prog, "uNumLights"), n);
-  if (n == 0) return;
-  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightPos"), n, glm::value_ptr(pos[0]));
-  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightAmbient"), n, glm::value_ptr(amb[0]));
-  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightDiffuse"), n, glm::value_ptr(dif[0]));
-  gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightSpecular"), n, glm::value_ptr(spe[0]));
-  gl.Uniform3fv(gl.GetUniformLocation(prog, "uLightAtten"), n, glm::value_ptr(att[0]));
+void setLights(GLuint prog, const std::vector<Light>& lights, const glm::dmat4& view)
+{
+    std::vector<glm::vec4> pos, amb, dif, spe;
+    std::vector<glm::vec3> att;
+    for (const Light& l : lights) {
+        pos.push_back(glm::vec4(l.worldSpace ? view * l.position : l.position));
+        amb.push_back(glm::vec4(l.ambient));
+        dif.push_back(glm::vec4(l.diffuse));
+        spe.push_back(glm::vec4(l.specular));
+        att.push_back(glm::vec3(l.attenuation));
+    }
+    const GLsizei n = GLsizei(lights.size());
+    gl.Uniform1i(gl.GetUniformLocation(prog, "uNumLights"), n);
+    if (n == 0)
+        return;
+    gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightPos"), n, glm::value_ptr(pos[0]));
+    gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightAmbient"), n, glm::value_ptr(amb[0]));
+    gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightDiffuse"), n, glm::value_ptr(dif[0]));
+    gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightSpecular"), n, glm::value_ptr(spe[0]));
+    gl.Uniform3fv(gl.GetUniformLocation(prog, "uLightAtten"), n, glm::value_ptr(att[0]));
 }
+
+// The textures of one object's material, bound to units 0 (base), 1 (second), 2 (mask);
+// nullptr where the material has none.
+struct ObjectTextures {
+    const Texture* base = nullptr;
+    const Texture* second = nullptr;
+    const Texture* mask = nullptr;
+};
 
 // Everything one frame needs, already on the GL side.
 struct Frame {
-  GLuint program = 0;
-  glm::dmat4 view{1.0}, projection{1.0};
-  glm::dvec4 background{0, 0, 0, 1};
-  std::vector<const Object*> objects;
-  std::vector<const GpuMesh*> meshes;  // parallel to objects
+    glm::dmat4 view{1.0}, projection{1.0};
+    glm::dvec4 background{0, 0, 0, 1};
+    std::vector<const Object*> objects;
+    std::vector<const GpuMesh*> meshes;   // parallel to objects
+    std::vector<GLuint> programs;         // parallel to objects
+    std::vector<ObjectTextures> textures; // parallel to objects
 };
 
+void bindTexture(int unit, const Texture* t)
+{
+    if (!t)
+        return;
+    gl.ActiveTexture(GLenum(GL_TEXTURE0 + unit));
+    gl.BindTexture(GL_TEXTURE_2D, t->id());
+}
+
 // Clears and draws every object. The caller times this plus glFinish.
-void drawFrame(const Frame& fr) {
-  gl.ClearColor(GLfloat(fr.background.r), GLfloat(fr.background.g), GLfloat(fr.background.b),
-                GLfloat(fr.background.a));
-  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  gl.UseProgram(fr.program);
-  const glm::mat4 proj(fr.projection);
-  gl.UniformMatrix4fv(gl.GetUniformLocation(fr.program, "uProjection"), 1, GL_FALSE,
-                      glm::value_ptr(proj));
-  for (size_t i = 0; i < fr.objects.size(); ++i) {
-    const Object& o = *fr.objects[i];
-    const glm::dmat4 mv = fr.view * o.model;
-    const glm::mat4 modelView(mv);
-    const glm::mat3 normalMatrix(glm::transpose(glm::inverse(glm::dmat3(mv))));
-    gl.UniformMatrix4fv(gl.GetUniformLocation(fr.program, "uModelView"), 1, GL_FALSE,
-                        glm::value_ptr(modelView));
-    gl.UniformMatrix3fv(gl.GetUniformLocation(fr.program, "uNormalMatrix"), 1, GL_FALSE,
-                        glm::value_ptr(normalMatrix));
-    setUniform(fr.program, "uKe", o.material.Ke);
-    setUniform(fr.program, "uKa", o.material.Ka);
-    setUniform(fr.program, "uKd", o.material.Kd);
-    setUniform(fr.program, "uKs", o.material.Ks);
-    gl.Uniform1f(gl.GetUniformLocation(fr.program, "uShininess"), GLfloat(o.material.shininess));
-    if (o.cull == Cull::None) {
-      gl.Disable(GL_CULL_FACE);
-    } else {
-      gl.Enable(GL_CULL_FACE);
-      gl.CullFace(o.cull == Cull::Back ? GL_BACK : GL_FRONT);
+void drawFrame(const Frame& fr)
+{
+    gl.ClearColor(GLfloat(fr.background.r), GLfloat(fr.background.g), GLfloat(fr.background.b),
+                  GLfloat(fr.background.a));
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    const glm::mat4 proj(fr.projection);
+    GLuint current = 0;
+    for (size_t i = 0; i < fr.objects.size(); ++i) {
+        const GLuint program = fr.programs[i];
+        if (program != current) {
+            gl.UseProgram(program);
+            gl.UniformMatrix4fv(gl.GetUniformLocation(program, "uProjection"), 1, GL_FALSE, glm::value_ptr(proj));
+            current = program;
+        }
+        const Object& o = *fr.objects[i];
+        const glm::dmat4 mv = fr.view * o.model;
+        const glm::mat4 modelView(mv);
+        const glm::mat3 normalMatrix(glm::transpose(glm::inverse(glm::dmat3(mv))));
+        gl.UniformMatrix4fv(gl.GetUniformLocation(program, "uModelView"), 1, GL_FALSE, glm::value_ptr(modelView));
+        gl.UniformMatrix3fv(gl.GetUniformLocation(program, "uNormalMatrix"), 1, GL_FALSE, glm::value_ptr(normalMatrix));
+        const Material& m = o.material;
+        setUniform(program, "uKe", m.Ke);
+        setUniform(program, "uKa", m.Ka);
+        setUniform(program, "uKd", m.Kd);
+        setUniform(program, "uKs", m.Ks);
+        gl.Uniform1f(gl.GetUniformLocation(program, "uShininess"), GLfloat(m.shininess));
+        if (m.usesUvs()) {
+            gl.Uniform1i(gl.GetUniformLocation(program, "uReplace"), m.replace ? 1 : 0);
+            gl.Uniform1i(gl.GetUniformLocation(program, "uCombineAdd"), m.combineAdd ? 1 : 0);
+            gl.Uniform1f(gl.GetUniformLocation(program, "uMaskThreshold"), GLfloat(m.maskThreshold));
+            bindTexture(0, fr.textures[i].base);
+            bindTexture(1, fr.textures[i].second);
+            bindTexture(2, fr.textures[i].mask);
+        }
+        if (o.cull == Cull::None) {
+            gl.Disable(GL_CULL_FACE);
+        } else {
+            gl.Enable(GL_CULL_FACE);
+            gl.CullFace(o.cull == Cull::Back ? GL_BACK : GL_FRONT);
+        }
+        fr.meshes[i]->draw();
     }
-    fr.meshes[i]->draw();
-  }
 }
 
 // Reads the bound framebuffer back as RGBA8, top row first.
-std::vector<uint8_t> readPixelsTopDown(int width, int height) {
-  std::vector<uint8_t> bottomUp(size_t(width) * height * 4), topDown(bottomUp.size());
-  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
-  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, bottomUp.data());
-  checkGl("glReadPixels");
-  const size_t row = size_t(width) * 4;
-  for (int y = 0; y < height; ++y) {
-    std::copy_n(bottomUp.data() + size_t(height - 1 - y) * row, row, topDown.data() + y * row);
-  }
-  return topDown;
-}
-
-void writePng(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw Error("cannot write " + path + ": " + OIIO::geterror());
-  OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
-  // The pixels are straight (unassociated) alpha, as GL wrote them: without this OIIO would
-  // un-premultiply RGB by alpha on the way to PNG.
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgba.data()) ||
-      !out->close()) {
-    throw Error("cannot write " + path + ": " + out->geterror());
-  }
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-int run(int argc, char** argv) {
-  std::string scenePath, outPath, size, mode = "pixel", timeJson;
-  int repeat = 1;
-  CLI::App app{"clshade-glref: render a clshade scene with OpenGL (Mesa llvmpipe, OSMesa)"};
-  app.add_option("scene", scenePath, "scene file (JSON)")->required()->check(CLI::ExistingFile);
-  app.add_option("-o,--output", outPath, "output image (8-bit RGBA PNG)")->required();
-  app.add_option("--size", size, "image size WxH, overrides image.width/height");
-  app.add_option("--mode", mode, "lighting per pixel (Phong) or per vertex (Gouraud)")
-      ->check(CLI::IsMember({"pixel", "vertex"}));
-  app.add_option("--repeat", repeat, "render N times, timing each")->check(CLI::PositiveNumber);
-  app.add_option("--time-json", timeJson, "write the timings to this JSON file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-
-  Scene scene = loadScene(scenePath);
-  if (!size.empty()) {
-    int w = 0, h = 0;
-    char extra = 0;
-    if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2) {
-      throw Error("--size: expected WxH (e.g. 1920x1080), got \"" + size + "\"");
+std::vector<uint8_t> readPixelsTopDown(int width, int height)
+{
+    std::vector<uint8_t> bottomUp(size_t(width) * height * 4), topDown(bottomUp.size());
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, bottomUp.data());
+    checkGl("glReadPixels");
+    const size_t row = size_t(width) * 4;
+    for (int y = 0; y < height; ++y) {
+        std::copy_n(bottomUp.data() + size_t(height - 1 - y) * row, row, topDown.data() + y * row);
     }
-    scene.width = w;
-    scene.height = h;
-  }
-  if (scene.width <= 0 || scene.height <= 0) {
-    throw Error("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
-                " is not positive");
-  }
-
-  // Meshes, each file loaded once.
-  std::map<fs::path, Mesh> meshFiles;
-  std::vector<const Mesh*> meshes;
-  size_t triangles = 0;
-  for (const Object& o : scene.objects) {
-    auto it = meshFiles.find(o.mesh);
-    if (it == meshFiles.end()) it = meshFiles.emplace(o.mesh, loadMesh(o.mesh)).first;
-    meshes.push_back(&it->second);
-    triangles += it->second.triangleCount();
-  }
-
-  const double aspect = double(scene.width) / scene.height;
-  const Camera cam = scene.camera ? *scene.camera : frameObjects(scene, meshes, aspect);
-  std::cerr << "camera" << (scene.camera ? "" : " (framed)") << ": " << cameraJson(cam) << "\n";
-
-  Context context;
-  std::cerr << "GL: " << gl.GetString(GL_RENDERER) << ", " << gl.GetString(GL_VERSION)
-            << ", GLSL " << gl.GetString(GL_SHADING_LANGUAGE_VERSION) << "\n";
-  Framebuffer framebuffer(scene.width, scene.height);
-  gl.Viewport(0, 0, scene.width, scene.height);
-  gl.Enable(GL_DEPTH_TEST);
-  gl.DepthFunc(GL_LESS);
-  gl.ClearDepth(1.0);
-  gl.Disable(GL_DITHER);
-  gl.FrontFace(GL_CCW);
-
-  Frame frame;
-  frame.program = buildProgram(mode == "vertex", context.glslVersionLine());
-  frame.view = glm::lookAt(cam.eye, cam.target, cam.up);
-  frame.projection = glm::perspective(glm::radians(cam.fovyDeg), aspect, cam.zNear, cam.zFar);
-  frame.background = scene.background;
-  std::map<const Mesh*, std::unique_ptr<GpuMesh>> gpuMeshes;
-  for (size_t i = 0; i < scene.objects.size(); ++i) {
-    auto& g = gpuMeshes[meshes[i]];
-    if (!g) g = std::make_unique<GpuMesh>(*meshes[i]);
-    frame.objects.push_back(&scene.objects[i]);
-    frame.meshes.push_back(g.get());
-  }
-  gl.UseProgram(frame.program);
-  setLights(frame.program, scene.lights, frame.view);
-  checkGl("setting up");
-
-  // The timed part: clear + draw + glFinish, N times. The first run includes llvmpipe's
-  // shader compilation; the median is meant to hide it.
-  std::vector<double> ms;
-  for (int i = 0; i < repeat; ++i) {
-    auto t0 = std::chrono::steady_clock::now();
-    drawFrame(frame);
-    gl.Finish();
-    auto t1 = std::chrono::steady_clock::now();
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  checkGl("drawing");
-  std::cerr << "first run " << ms.front() << " ms (includes llvmpipe's shader compilation)\n";
-
-  writePng(outPath, scene.width, scene.height, readPixelsTopDown(scene.width, scene.height));
-  gl.DeleteProgram(frame.program);
-
-  json timing = {{"median_ms", median(ms)},
-                 {"min_ms", *std::min_element(ms.begin(), ms.end())},
-                 {"runs", repeat},
-                 {"width", scene.width},
-                 {"height", scene.height},
-                 {"triangles", triangles}};
-  std::cout << timing.dump() << std::endl;
-  if (!timeJson.empty()) {
-    std::ofstream t(timeJson);
-    t << timing.dump(2) << "\n";
-    if (!t) throw Error("cannot write " + timeJson);
-  }
-  return 0;
+    return topDown;
 }
 
-}  // namespace
+void writePng(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba)
+{
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out)
+        throw Error("cannot write " + path + ": " + OIIO::geterror());
+    OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
+    // The pixels are straight (unassociated) alpha, as GL wrote them: without this OIIO would
+    // un-premultiply RGB by alpha on the way to PNG.
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgba.data()) || !out->close()) {
+        throw Error("cannot write " + path + ": " + out->geterror());
+    }
+}
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const Error& e) {
-    std::cerr << "clshade-glref: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "clshade-glref: unexpected error: " << e.what() << "\n";
-    return 2;
-  }
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int run(int argc, char** argv)
+{
+    std::string scenePath, outPath, size, mode = "pixel", timeJson;
+    int repeat = 1;
+    CLI::App app{"clshade-glref: render a clshade scene with OpenGL (Mesa llvmpipe, OSMesa)"};
+    app.add_option("scene", scenePath, "scene file (JSON)")->required()->check(CLI::ExistingFile);
+    app.add_option("-o,--output", outPath, "output image (8-bit RGBA PNG)")->required();
+    app.add_option("--size", size, "image size WxH, overrides image.width/height");
+    app.add_option("--mode", mode, "lighting per pixel (Phong) or per vertex (Gouraud)")
+        ->check(CLI::IsMember({"pixel", "vertex"}));
+    app.add_option("--repeat", repeat, "render N times, timing each")->check(CLI::PositiveNumber);
+    app.add_option("--time-json", timeJson, "write the timings to this JSON file");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+
+    Scene scene = loadScene(scenePath);
+    if (!size.empty()) {
+        int w = 0, h = 0;
+        char extra = 0;
+        if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2) {
+            throw Error("--size: expected WxH (e.g. 1920x1080), got \"" + size + "\"");
+        }
+        scene.width = w;
+        scene.height = h;
+    }
+    if (scene.width <= 0 || scene.height <= 0) {
+        throw Error("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
+                    " is not positive");
+    }
+
+    // Meshes, each file loaded once (twice if both textured and untextured objects use it).
+    std::map<std::pair<fs::path, bool>, Mesh> meshFiles;
+    std::vector<const Mesh*> meshes;
+    size_t triangles = 0;
+    for (const Object& o : scene.objects) {
+        const auto key = std::make_pair(o.mesh, o.material.usesUvs());
+        auto it = meshFiles.find(key);
+        if (it == meshFiles.end())
+            it = meshFiles.emplace(key, loadMesh(key.first, key.second)).first;
+        meshes.push_back(&it->second);
+        triangles += it->second.triangleCount();
+    }
+
+    const double aspect = double(scene.width) / scene.height;
+    const Camera cam = scene.camera ? *scene.camera : frameObjects(scene, meshes, aspect);
+    std::cerr << "camera" << (scene.camera ? "" : " (framed)") << ": " << cameraJson(cam) << "\n";
+
+    Context context;
+    std::cerr << "GL: " << gl.GetString(GL_RENDERER) << ", " << gl.GetString(GL_VERSION) << ", GLSL "
+              << gl.GetString(GL_SHADING_LANGUAGE_VERSION) << "\n";
+    Framebuffer framebuffer(scene.width, scene.height);
+    gl.Viewport(0, 0, scene.width, scene.height);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LESS);
+    gl.ClearDepth(1.0);
+    gl.Disable(GL_DITHER);
+    gl.FrontFace(GL_CCW);
+
+    Frame frame;
+    frame.view = glm::lookAt(cam.eye, cam.target, cam.up);
+    frame.projection = glm::perspective(glm::radians(cam.fovyDeg), aspect, cam.zNear, cam.zFar);
+    frame.background = scene.background;
+    std::map<const Mesh*, std::unique_ptr<GpuMesh>> gpuMeshes;
+    std::map<ProgramKey, GLuint> programs;
+    std::map<std::tuple<fs::path, bool, bool>, std::unique_ptr<Texture>> textures;
+    auto texture = [&](const fs::path& file, const Material& m, const char* field) -> const Texture* {
+        if (file.empty())
+            return nullptr;
+        auto& t = textures[std::make_tuple(file, m.clamp, m.nearest)];
+        if (!t) {
+            t = std::make_unique<Texture>(file, m.clamp, m.nearest, "material \"" + m.name + "\" " + field);
+        }
+        return t.get();
+    };
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        auto& g = gpuMeshes[meshes[i]];
+        if (!g)
+            g = std::make_unique<GpuMesh>(*meshes[i]);
+        GLuint& p = programs[programKey(o.material)];
+        if (!p) {
+            p = buildProgram(mode == "vertex", programKey(o.material), context.glslVersionLine());
+            setLights(p, scene.lights, frame.view);
+        }
+        frame.objects.push_back(&o);
+        frame.meshes.push_back(g.get());
+        frame.programs.push_back(p);
+        frame.textures.push_back({texture(o.material.baseMap, o.material, "base_map"),
+                                  texture(o.material.secondMap, o.material, "second_map"),
+                                  texture(o.material.maskMap, o.material, "mask_map")});
+    }
+    checkGl("setting up");
+
+    // The timed part: clear + draw + glFinish, N times. The first run includes llvmpipe's
+    // shader compilation; the median is meant to hide it.
+    std::vector<double> ms;
+    for (int i = 0; i < repeat; ++i) {
+        auto t0 = std::chrono::steady_clock::now();
+        drawFrame(frame);
+        gl.Finish();
+        auto t1 = std::chrono::steady_clock::now();
+        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+    checkGl("drawing");
+    std::cerr << "first run " << ms.front() << " ms (includes llvmpipe's shader compilation)\n";
+
+    writePng(outPath, scene.width, scene.height, readPixelsTopDown(scene.width, scene.height));
+    for (const auto& [key, p] : programs)
+        gl.DeleteProgram(p);
+
+    json timing = {{"median_ms", median(ms)}, {"min_ms", *std::min_element(ms.begin(), ms.end())},
+                   {"runs", repeat},          {"width", scene.width},
+                   {"height", scene.height},  {"triangles", triangles}};
+    std::cout << timing.dump() << std::endl;
+    if (!timeJson.empty()) {
+        std::ofstream t(timeJson);
+        t << timing.dump(2) << "\n";
+        if (!t)
+            throw Error("cannot write " + timeJson);
+    }
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    try {
+        return run(argc, argv);
+    } catch (const Error& e) {
+        std::cerr << "clshade-glref: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "clshade-glref: unexpected error: " << e.what() << "\n";
+        return 2;
+    }
 }
