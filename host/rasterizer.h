@@ -4,13 +4,19 @@
 // with exact integer arithmetic under the top-left fill rule (in image coordinates, row 0
 // at the top), so a pixel on an edge shared by two triangles belongs to exactly one;
 // perspective-correct barycentrics; clipping against the near plane (and a guard band
-// far outside the image, which changes no pixel); depth test LESS on NDC depth, with
+// far outside the image, which changes no pixel); depth test LESS on NDC depth (float), with
 // fragments beyond the far plane discarded; optional back-face culling per triangle
 // (front faces are counter-clockwise in OpenGL's window coordinates).
 //
-// Work is binned into screen tiles and the tiles are shared by the worker threads; each
-// tile keeps a small visibility buffer (depth, triangle, barycentrics) and resolves it
-// into the G-buffer planes once, so every plane is written exactly once per pixel.
+// Work is binned into 64x64-pixel screen tiles and the tiles are shared by the worker
+// threads (taken one at a time, so both cores stay busy). Each tile keeps a small
+// visibility buffer (depth and what covers each pixel): triangles whose vertices span at
+// most 64 pixels (nearly all of a detailed mesh) are drawn four pixels at a time with
+// 32-bit edge functions, larger ones by exact 64-bit row spans, masked ones pixel by
+// pixel. The tile is then resolved: the perspective-correct barycentrics of each visible
+// pixel come from its triangle's exact edge functions, and every plane is written exactly
+// once per pixel (streaming stores, row by row). Nothing is allocated per pixel or per
+// triangle; the result does not depend on the thread count.
 #pragma once
 
 #include <cstdint>
@@ -52,7 +58,7 @@ struct RasterStats {
 // Rasterizes `mesh` with `projection` (view space -> clip space) into `out`, which must be
 // allocated (its size is the viewport) and is overwritten. `threads` workers (0: all
 // cores). `mask` may be null.
-RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuffer& out,
-                      int threads = 0, const FragmentMask* mask = nullptr);
+RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuffer& out, int threads = 0,
+                      const FragmentMask* mask = nullptr);
 
 } // namespace clshade

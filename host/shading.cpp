@@ -12,6 +12,10 @@
 
 #include <time.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "host/errors.h"
 #include "host/texture.h"
 
@@ -49,11 +53,10 @@ bool may_overflow(const ShadingInputs& in)
         for (int c = 0; c < 4; ++c) {
             double bound = std::fabs(double(m.ka[c]) * in.frame.ambient_sum[c]);
             for (const ClsLight& l : in.lights) {
-                const bool unit = l.position[3] == 0 ||
-                                  (l.attenuation[0] == 1 && l.attenuation[1] == 0 && l.attenuation[2] == 0);
+                const bool unit =
+                    l.position[3] == 0 || (l.attenuation[0] == 1 && l.attenuation[1] == 0 && l.attenuation[2] == 0);
                 const double att = unit ? 1.0 : 1.0 / l.attenuation[0]; // inf when kc = 0
-                bound += att * (std::fabs(double(m.kd[c]) * l.diffuse[c]) +
-                                std::fabs(double(m.ks[c]) * l.specular[c]));
+                bound += att * (std::fabs(double(m.kd[c]) * l.diffuse[c]) + std::fabs(double(m.ks[c]) * l.specular[c]));
             }
             if (!(bound <= limit))
                 return true;
@@ -116,88 +119,125 @@ constexpr int kMaxChunk = 64;
 // What one band of rows of the preparation pass found.
 struct BandScan {
     std::vector<uint32_t> chunks;
-    size_t covered = 0, invalid = 0;
+    size_t covered = 0; // covered pixels, finite or not (the kernel counts the others)
 };
 
+// Fills `count` pixels (a multiple of 16) of `out` from `base` with the background
+// (background_rgba8: the same packed as RGBA8). Non-temporal stores where available: the
+// lines are written whole, so they need not be read first (half the memory traffic of a
+// plain fill; the caller fences before the kernel and the caller's reads).
+void fill_background(Image& out, size_t base, int count, const ClsFrame& frame, uint32_t background_rgba8)
+{
+#if defined(__SSE2__)
+    if (out.format == PixelFormat::Rgba8) {
+        const __m128i v = _mm_set1_epi32(static_cast<int>(background_rgba8));
+        auto* p = reinterpret_cast<__m128i*>(&out.rgba8[base]); // 64-byte aligned: page-aligned plane
+        for (int i = 0; i < count / 4; ++i)
+            _mm_stream_si128(p + i, v);
+    } else {
+        AlignedVector<float>* planes[4] = {&out.r, &out.g, &out.b, &out.a};
+        for (int c = 0; c < 4; ++c) {
+            const __m128 v = _mm_set1_ps(frame.background[c]);
+            float* p = planes[c]->data() + base;
+            for (int i = 0; i < count; i += 4)
+                _mm_stream_ps(p + i, v);
+        }
+    }
+#else
+    if (out.format == PixelFormat::Rgba8) {
+        std::fill_n(&out.rgba8[base], count, background_rgba8);
+    } else {
+        std::fill_n(&out.r[base], count, frame.background[0]);
+        std::fill_n(&out.g[base], count, frame.background[1]);
+        std::fill_n(&out.b[base], count, frame.background[2]);
+        std::fill_n(&out.a[base], count, frame.background[3]);
+    }
+#endif
+}
+
+// One 16-pixel group of the material plane: the number of covered pixels and whether a
+// covered pixel's material index is out of range (m >= material_count; kNoMaterial is
+// all ones, so m + 1 wraps to 0 there and (m + 1) > material_count tests both at once).
+struct GroupScan {
+    int covered = 0;
+    bool bad = false;
+};
+
+GroupScan scan_group(const uint32_t* m, uint32_t material_count)
+{
+    GroupScan r;
+#if defined(__SSE2__)
+    // SSE2 has no unsigned compare: biasing both sides by 2^31 makes the signed one do.
+    const __m128i none = _mm_set1_epi32(-1), one = _mm_set1_epi32(1);
+    const __m128i bias = _mm_set1_epi32(static_cast<int>(0x80000000u));
+    const __m128i limit = _mm_xor_si128(_mm_set1_epi32(static_cast<int>(material_count)), bias);
+    __m128i v[4], bad = _mm_setzero_si128();
+    for (int i = 0; i < 4; ++i) {
+        v[i] = _mm_load_si128(reinterpret_cast<const __m128i*>(m) + i); // 64-byte aligned groups
+        bad = _mm_or_si128(bad, _mm_cmpgt_epi32(_mm_xor_si128(_mm_add_epi32(v[i], one), bias), limit));
+    }
+    const __m128i e01 = _mm_packs_epi32(_mm_cmpeq_epi32(v[0], none), _mm_cmpeq_epi32(v[1], none));
+    const __m128i e23 = _mm_packs_epi32(_mm_cmpeq_epi32(v[2], none), _mm_cmpeq_epi32(v[3], none));
+    // One bit a pixel (uncovered), then the covered count by a 16-bit popcount in plain
+    // arithmetic (without -mpopcnt, __builtin_popcount is a library call).
+    unsigned x = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(e01, e23)));
+    x = x - ((x >> 1) & 0x5555u);
+    x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
+    x = (x + (x >> 4)) & 0x0F0Fu;
+    r.covered = 16 - static_cast<int>((x + (x >> 8)) & 0x1Fu);
+    r.bad = _mm_movemask_epi8(bad) != 0;
+#else
+    for (int k = 0; k < 16; ++k) {
+        r.covered += m[k] != kNoMaterial;
+        r.bad = r.bad || (m[k] + 1u > material_count);
+    }
+#endif
+    return r;
+}
+
 // The preparation pass over rows [y0, y1): lists the chunks of `chunk` pixels that hold a
-// covered pixel, counts covered and invalid pixels, fills the other chunks of `out` with
-// the background and, when lo/hi are given, grows each light tile's bounds by the
-// positions it shades. Bands start on tile rows, so no two bands share a tile. Only
-// chunks with a covered pixel are looked at pixel by pixel (the uncovered test is one
-// vectorised pass over the material plane).
-void scan_band(const GBuffer& g, size_t material_count, int chunk, int y0, int y1,
-               uint32_t tiles_x, const ClsFrame& frame, uint32_t background_rgba8, Image& out,
-               float* lo, float* hi, BandScan& result)
+// covered pixel, counts covered pixels, fills the other chunks of `out` with the
+// background and, when lo/hi are given, grows each light tile's bounds by the positions
+// it shades. Bands start on tile rows, so no two bands share a tile. Without light
+// lists only the material plane is read (4 bytes a pixel): the kernel tests the inputs
+// for finiteness itself (the background for the others, and their count).
+void scan_band(const GBuffer& g, size_t material_count, int chunk, int y0, int y1, uint32_t tiles_x,
+               const ClsFrame& frame, uint32_t background_rgba8, Image& out, float* lo, float* hi, BandScan& result)
 {
     result.chunks.reserve(static_cast<size_t>(y1 - y0) * g.stride / chunk);
     for (int y = y0; y < y1; ++y) {
         for (int x0 = 0; x0 < g.stride; x0 += chunk) {
             const size_t base = g.index(x0, y);
             const uint32_t* m = &g.material[base];
-            uint32_t all = 0xFFFFFFFFu;
-            for (int k = 0; k < chunk; ++k)
-                all &= m[k];
-            if (all == kNoMaterial) { // no covered pixel (kNoMaterial is all ones)
-                if (out.format == PixelFormat::Rgba8) {
-                    std::fill_n(&out.rgba8[base], chunk, background_rgba8);
-                } else {
-                    std::fill_n(&out.r[base], chunk, frame.background[0]);
-                    std::fill_n(&out.g[base], chunk, frame.background[1]);
-                    std::fill_n(&out.b[base], chunk, frame.background[2]);
-                    std::fill_n(&out.a[base], chunk, frame.background[3]);
-                }
+            int covered = 0;
+            bool bad = false;
+            for (int k = 0; k < chunk; k += 16) {
+                const GroupScan group = scan_group(m + k, static_cast<uint32_t>(material_count));
+                covered += group.covered;
+                bad = bad || group.bad;
+            }
+            if (covered == 0) {
+                fill_background(out, base, chunk, frame, background_rgba8);
                 continue;
             }
-            // Branch-free pass over the chunk (simple loops the compiler vectorises):
-            // covered lanes, the largest material index, any non-finite input; pixel by
-            // pixel only when one is bad.
-            uint32_t covered = 0, largest = 0, bad = 0;
-            uint32_t mask[kMaxChunk];
-            for (int k = 0; k < chunk; ++k) {
-                mask[k] = m[k] != kNoMaterial ? 0xFFFFFFFFu : 0u;
-                covered += mask[k] & 1u;
-                const uint32_t id = m[k] & mask[k];
-                largest = largest > id ? largest : id;
-            }
-            for (const AlignedVector<float>* plane : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz}) {
-                uint32_t bits[kMaxChunk];
-                std::memcpy(bits, plane->data() + base, sizeof(uint32_t) * chunk);
+            if (bad)
                 for (int k = 0; k < chunk; ++k)
-                    bad |= mask[k] & ((bits[k] & 0x7F800000u) == 0x7F800000u ? 1u : 0u);
-            }
-            bool any = covered > 0;
-            if (largest >= material_count || bad) {
-                any = false;
-                covered = 0;
-                for (int k = 0; k < chunk; ++k) {
-                    const size_t i = base + k;
-                    if (m[k] == kNoMaterial)
-                        continue;
-                    if (m[k] >= material_count)
+                    if (m[k] != kNoMaterial && m[k] >= material_count)
                         throw input_error("G-buffer pixel (", x0 + k, ", ", y, "): material ", m[k],
-                                          ", expected an index below the scene's ", material_count,
-                                          " materials");
-                    if (!(finite_bits(g.px[i]) && finite_bits(g.py[i]) && finite_bits(g.pz[i]) &&
-                          finite_bits(g.nx[i]) && finite_bits(g.ny[i]) && finite_bits(g.nz[i]))) {
-                        ++result.invalid;
-                        continue;
-                    }
-                    ++covered;
-                    any = true;
-                }
-            }
+                                          ", expected an index below the scene's ", material_count, " materials");
             result.covered += covered;
-            if (any && lo != nullptr) {
+            result.chunks.push_back(static_cast<uint32_t>(base));
+            if (lo != nullptr) {
                 // Grow the light tile's bounds by the chunk's valid positions (a chunk lies
                 // in one tile: 16 divides the tile side).
-                const size_t t = (static_cast<size_t>(y / kLightTile) * tiles_x +
-                                  static_cast<size_t>(x0 / kLightTile)) * 3;
+                const size_t t =
+                    (static_cast<size_t>(y / kLightTile) * tiles_x + static_cast<size_t>(x0 / kLightTile)) * 3;
                 for (int k = 0; k < chunk; ++k) {
                     const size_t i = base + k;
                     const float p[3] = {g.px[i], g.py[i], g.pz[i]};
                     const bool valid = m[k] != kNoMaterial && finite_bits(p[0]) && finite_bits(p[1]) &&
-                                       finite_bits(p[2]) && finite_bits(g.nx[i]) &&
-                                       finite_bits(g.ny[i]) && finite_bits(g.nz[i]);
+                                       finite_bits(p[2]) && finite_bits(g.nx[i]) && finite_bits(g.ny[i]) &&
+                                       finite_bits(g.nz[i]);
                     if (!valid)
                         continue;
                     for (int a = 0; a < 3; ++a) {
@@ -206,19 +246,11 @@ void scan_band(const GBuffer& g, size_t material_count, int chunk, int y0, int y
                     }
                 }
             }
-            if (any) {
-                result.chunks.push_back(static_cast<uint32_t>(base));
-            } else if (out.format == PixelFormat::Rgba8) {
-                // Only invalid pixels: the kernel is not asked, the host writes them.
-                std::fill_n(&out.rgba8[base], chunk, background_rgba8);
-            } else {
-                std::fill_n(&out.r[base], chunk, frame.background[0]);
-                std::fill_n(&out.g[base], chunk, frame.background[1]);
-                std::fill_n(&out.b[base], chunk, frame.background[2]);
-                std::fill_n(&out.a[base], chunk, frame.background[3]);
-            }
         }
     }
+#if defined(__SSE2__)
+    _mm_sfence(); // the background's non-temporal stores are visible before anyone reads them
+#endif
 }
 
 // Lights per tile (tiled deferred shading). A light goes into a tile's list when it is
@@ -226,9 +258,9 @@ void scan_band(const GBuffer& g, size_t material_count, int chunk, int y0, int y
 // positions. Lights are first culled against blocks of kBlock x kBlock tiles, so the
 // per-tile test only sees the few lights near the block; blocks rows are shared by the
 // threads. offsets gets tiles + 1 entries, indices the lists in tile order.
-void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<float>& lo,
-                       const std::vector<float>& hi, uint32_t tiles_x, uint32_t tiles_y,
-                       int threads, std::vector<uint32_t>& offsets, std::vector<uint32_t>& indices)
+void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<float>& lo, const std::vector<float>& hi,
+                       uint32_t tiles_x, uint32_t tiles_y, int threads, std::vector<uint32_t>& offsets,
+                       std::vector<uint32_t>& indices)
 {
     constexpr uint32_t kBlock = 8;
     const uint32_t blocks_x = (tiles_x + kBlock - 1) / kBlock;
@@ -281,8 +313,7 @@ void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<fl
                     // Merge the always-on lights and the block's candidates in index order.
                     candidates.clear();
                     for (uint32_t i : block_lights[tx / kBlock])
-                        if (box_distance(lights[i].position, &lo[3 * t], &hi[3 * t]) <=
-                            lights[i].attenuation[3])
+                        if (box_distance(lights[i].position, &lo[3 * t], &hi[3 * t]) <= lights[i].attenuation[3])
                             candidates.push_back(i);
                     std::merge(always.begin(), always.end(), candidates.begin(), candidates.end(),
                                std::back_inserter(row.indices));
@@ -402,20 +433,20 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
         const ClsLight& l = in.lights[i];
         specular_light = specular_light || !all_zero(l.specular);
         if (l.position[3] != 0) {
-            attenuation = attenuation || l.attenuation[0] != 1 || l.attenuation[1] != 0 ||
-                          l.attenuation[2] != 0;
+            attenuation = attenuation || l.attenuation[0] != 1 || l.attenuation[1] != 0 || l.attenuation[2] != 0;
             range = range || std::isfinite(ranges[i]);
         }
     }
     std::string o = "-cl-std=CL1.2";
     if (in.precision == Precision::Double)
         o += " -DCLS_DOUBLE";
-    // Fast: reassociation and contraction (-cl-unsafe-math-optimizations, which includes
-    // -cl-mad-enable and -cl-no-signed-zeros), rsqrt in normalise. Not -cl-fast-relaxed-math:
-    // its finite-math-only drops the Inf handling, so saturated terms come out Inf or NaN
-    // (README, "Accuracy", for the measurements).
+    // Fast: the cheaper formulations of CLS_FAST (rsqrt, shorter polynomials) and
+    // contraction (-cl-mad-enable). Not -cl-unsafe-math-optimizations: its reassociation
+    // folds the round-to-integer step of the kernels' exp2 ((t + 1.5 2^23) - 1.5 2^23) into
+    // t, and not -cl-fast-relaxed-math: its finite-math-only drops the Inf handling, so
+    // saturated terms come out Inf or NaN (README, "Accuracy", for the measurements).
     if (in.precision == Precision::Fast)
-        o += " -DCLS_FAST -cl-unsafe-math-optimizations";
+        o += " -DCLS_FAST -cl-mad-enable";
     if (in.power == PowerFormula::Naive)
         o += " -DCLS_POWER_NAIVE";
     if (may_overflow(in))
@@ -430,6 +461,27 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
         o += " -DCLS_NO_RANGE";
     if (in.materials.size() == 1)
         o += " -DCLS_SINGLE_MATERIAL";
+    if (in.frame.eye[0] == 0 && in.frame.eye[1] == 0 && in.frame.eye[2] == 0)
+        o += " -DCLS_EYE_ORIGIN";
+    // Exact shortcuts the scene allows: no 0^0 case, and colours that cannot be negative.
+    bool nonzero_shininess = true, nonnegative = !in.textures;
+    const auto nonneg = [](const float* v, int n) {
+        for (int i = 0; i < n; ++i)
+            if (!(v[i] >= 0))
+                return false;
+        return true;
+    };
+    for (const ClsMaterial& m : in.materials) {
+        nonzero_shininess = nonzero_shininess && m.shininess != 0;
+        nonnegative = nonnegative && nonneg(m.ke, 4) && nonneg(m.ka, 4) && nonneg(m.kd, 4) && nonneg(m.ks, 4);
+    }
+    for (const ClsLight& l : in.lights)
+        nonnegative = nonnegative && nonneg(l.diffuse, 4) && nonneg(l.specular, 4) && nonneg(l.attenuation, 3);
+    nonnegative = nonnegative && nonneg(in.frame.ambient_sum, 4);
+    if (nonzero_shininess)
+        o += " -DCLS_NONZERO_SHININESS";
+    if (nonnegative)
+        o += " -DCLS_NONNEGATIVE";
     if (light_lists)
         o += " -DCLS_LIGHT_LISTS";
     if (float_output)
@@ -459,8 +511,7 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         lights[i].attenuation[3] = ranges[i];
         finite_range = finite_range || (lights[i].position[3] != 0 && std::isfinite(ranges[i]));
     }
-    const bool lists = light_lists_mode_ >= 0 ? light_lists_mode_ == 1
-                                              : finite_range && lights.size() > 1;
+    const bool lists = light_lists_mode_ >= 0 ? light_lists_mode_ == 1 : finite_range && lights.size() > 1;
     stats.light_lists = lists;
 
     // One pass over the G-buffer: list the chunks with a covered pixel, count covered and
@@ -479,8 +530,7 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     }
     // Chunks wider than the kernel's 16 lanes (a benchmark knob) need rows that they
     // divide and no light lists (a chunk must lie in one light tile).
-    const bool wide = chunk_pixels_ > kChunk && chunk_pixels_ <= kMaxChunk &&
-                      g.stride % chunk_pixels_ == 0 && !lists;
+    const bool wide = chunk_pixels_ > kChunk && chunk_pixels_ <= kMaxChunk && g.stride % chunk_pixels_ == 0 && !lists;
     const int chunk = wide ? chunk_pixels_ : kChunk;
     stats.chunk_pixels = chunk;
     // Bands of whole tile rows, one per thread.
@@ -489,14 +539,13 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     run_parallel(threads, [&](int t) {
         const int y0 = static_cast<int>(tiles_y * t / threads) * kLightTile;
         const int y1 = std::min(g.height, static_cast<int>(tiles_y * (t + 1) / threads) * kLightTile);
-        scan_band(g, inputs.materials.size(), chunk, y0, y1, frame.tiles_x, frame, background_rgba8,
-                  out, lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, bands[t]);
+        scan_band(g, inputs.materials.size(), chunk, y0, y1, frame.tiles_x, frame, background_rgba8, out,
+                  lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, bands[t]);
     });
     chunks_.clear();
     for (const BandScan& b : bands) {
         chunks_.insert(chunks_.end(), b.chunks.begin(), b.chunks.end());
-        stats.pixels_covered += b.covered;
-        stats.pixels_invalid += b.invalid;
+        stats.pixels_covered += b.covered; // less the kernel's invalid pixels, below
     }
     stats.scan_ms = elapsed_ms(start);
     tile_offsets_.assign(1, 0);
@@ -514,12 +563,34 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     if (chunk != kChunk)
         stats.variant += " -DCLS_CHUNK=" + std::to_string(chunk);
     if (!skip_terms_)
-        for (const char* flag : {" -DCLS_NO_EMISSIVE", " -DCLS_NO_SPECULAR", " -DCLS_NO_ATTENUATION",
-                                 " -DCLS_NO_RANGE", " -DCLS_SINGLE_MATERIAL"}) {
+        for (const char* flag : {" -DCLS_NO_EMISSIVE", " -DCLS_NO_SPECULAR", " -DCLS_NO_ATTENUATION", " -DCLS_NO_RANGE",
+                                 " -DCLS_SINGLE_MATERIAL"}) {
             const size_t at = stats.variant.find(flag);
             if (at != std::string::npos)
                 stats.variant.erase(at, std::strlen(flag));
         }
+    // One material in a float kernel that cannot overflow: fold Kd, Ks and Ka into the
+    // lights' colours and the ambient sum (kernels/shading_model.h, CLS_PREMULTIPLIED), and
+    // for RGBA8 without textures the 255 of the conversion too (with Ke; CLS_SCALE_255).
+    const auto has = [&](const char* flag) { return stats.variant.find(flag) != std::string::npos; };
+    std::vector<ClsMaterial> materials = inputs.materials;
+    if (has(" -DCLS_SINGLE_MATERIAL") && !has(" -DCLS_SATURATE") && !has(" -DCLS_DOUBLE")) {
+        stats.variant += " -DCLS_PREMULTIPLIED";
+        const bool scale_255 = !float_output && !has(" -DCLS_TEXTURES");
+        if (scale_255)
+            stats.variant += " -DCLS_SCALE_255";
+        const double scale = scale_255 ? 255.0 : 1.0;
+        ClsMaterial& m = materials[0];
+        for (ClsLight& l : lights)
+            for (int c = 0; c < 4; ++c) {
+                l.diffuse[c] = static_cast<float>(scale * l.diffuse[c] * m.kd[c]);
+                l.specular[c] = static_cast<float>(scale * l.specular[c] * m.ks[c]);
+            }
+        for (int c = 0; c < 4; ++c) {
+            frame.ambient_sum[c] = static_cast<float>(scale * frame.ambient_sum[c] * m.ka[c]);
+            m.ke[c] = static_cast<float>(scale * m.ke[c]);
+        }
+    }
     if (inputs.precision == Precision::Double && !runtime_.device().fp64)
         throw input_error("precision \"double\": the device ", runtime_.device().name,
                           " has no cl_khr_fp64, expected a device with double precision");
@@ -527,8 +598,8 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         // One kernel object per variant, kept: creating it again costs every frame.
         auto found = kernels_.find(stats.variant);
         if (found == kernels_.end())
-            found = kernels_.emplace(stats.variant,
-                                     runtime_.kernel("shade_pixels.cl", "shade_pixels", stats.variant)).first;
+            found = kernels_.emplace(stats.variant, runtime_.kernel("shade_pixels.cl", "shade_pixels", stats.variant))
+                        .first;
         cl::Kernel& kernel = found->second;
         cl_call("running shade_pixels", [&] {
             cl::Context& ctx = runtime_.context();
@@ -538,14 +609,13 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
             };
             const size_t plane = g.plane_size() * sizeof(float);
             cl::Buffer b_frame(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof frame, &frame);
-            cl::Buffer b_materials(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                   inputs.materials.size() * sizeof(ClsMaterial),
-                                   const_cast<ClsMaterial*>(inputs.materials.data()));
+            cl::Buffer b_materials(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, materials.size() * sizeof(ClsMaterial),
+                                   materials.data());
             std::vector<ClsLight> padded = lights;
             if (padded.empty())
                 padded.push_back(ClsLight{});
-            cl::Buffer b_lights(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                padded.size() * sizeof(ClsLight), padded.data());
+            cl::Buffer b_lights(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, padded.size() * sizeof(ClsLight),
+                                padded.data());
             cl::Buffer b_chunks = wrap(chunks_.data(), chunks_.size() * 4, in_flags);
             cl::Buffer b_offsets = wrap(tile_offsets_.data(), tile_offsets_.size() * 4, in_flags);
             cl::Buffer b_tile_lights = wrap(tile_lights_.data(), tile_lights_.size() * 4, in_flags);
@@ -564,6 +634,10 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
             kernel.setArg(arg++, static_cast<cl_uint>(chunks_.size()));
             kernel.setArg(arg++, b_offsets);
             kernel.setArg(arg++, b_tile_lights);
+            // The kernel's count of covered pixels with a non-finite input.
+            cl_uint invalid = 0;
+            cl::Buffer b_invalid(ctx, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, sizeof invalid, &invalid);
+            kernel.setArg(arg++, b_invalid);
             std::vector<cl::Buffer> outputs;
             const cl_mem_flags out_flags = CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR;
             if (float_output) {
@@ -582,8 +656,8 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
             const size_t global = (chunks_.size() + local - 1) / local * local;
             cl::Event done;
             const double cpu_before = process_cpu_ms();
-            runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global),
-                                                  cl::NDRange(local), nullptr, &done);
+            runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global), cl::NDRange(local),
+                                                  nullptr, &done);
             // Map and unmap to make the host copy current (zero-copy on PoCL).
             // Non-blocking: the in-order queue runs map and unmap after the kernel, and the
             // one finish() below waits for all of them.
@@ -591,7 +665,11 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
                 void* p = runtime_.queue().enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0, plane);
                 runtime_.queue().enqueueUnmapMemObject(b, p);
             }
+            void* count = runtime_.queue().enqueueMapBuffer(b_invalid, CL_FALSE, CL_MAP_READ, 0, sizeof invalid);
+            runtime_.queue().enqueueUnmapMemObject(b_invalid, count);
             runtime_.queue().finish();
+            stats.pixels_invalid = invalid;
+            stats.pixels_covered -= invalid;
             stats.kernel_cpu_ms = process_cpu_ms() - cpu_before;
             stats.kernel_ms = event_ms(done);
             return 0;
@@ -643,8 +721,8 @@ double PixelShader::copy_kernel_ms(const GBuffer& g, Image& out, int chunk_pixel
         const size_t global = (chunks_.size() + local - 1) / local * local;
         cl::Event done;
         const double cpu_before = process_cpu_ms();
-        runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global),
-                                              cl::NDRange(local), nullptr, &done);
+        runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global), cl::NDRange(local), nullptr,
+                                              &done);
         runtime_.queue().finish();
         if (cpu_ms != nullptr)
             *cpu_ms = process_cpu_ms() - cpu_before;

@@ -71,7 +71,7 @@ struct ShadeStats {
     // CPU time of every thread of the process during the launch: on a CPU device, the
     // work the kernel did, which a loaded machine inflates far less than kernel_ms.
     double kernel_cpu_ms = 0;
-    double total_ms = 0;       // wall time of the whole call
+    double total_ms = 0; // wall time of the whole call
 };
 
 class PixelShader {
@@ -100,8 +100,7 @@ public:
     // the same G-buffer planes over the chunks of the last shade() call (same G-buffer)
     // and writes `out` in its format (as shade left it); no lighting.
     // *cpu_ms, when given, receives the CPU time the launch took (see kernel_cpu_ms).
-    double copy_kernel_ms(const GBuffer& gbuffer, Image& out, int chunk_pixels = kChunk,
-                          double* cpu_ms = nullptr);
+    double copy_kernel_ms(const GBuffer& gbuffer, Image& out, int chunk_pixels = kChunk, double* cpu_ms = nullptr);
 
 private:
     OpenClRuntime& runtime_;

@@ -920,6 +920,9 @@ KernelRun shade_with_options(OpenClRuntime& runtime, const GBuffer& g, const Sha
         cl::Buffer offsets = buffer(zero, sizeof zero), indices = buffer(zero, sizeof zero);
         kernel.setArg(arg++, offsets);
         kernel.setArg(arg++, indices);
+        // The kernel's count of non-finite covered pixels (PixelShader reports it).
+        cl::Buffer invalid(ctx, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, sizeof zero, const_cast<uint32_t*>(zero));
+        kernel.setArg(arg++, invalid);
         std::vector<cl::Buffer> outputs;
         for (int c = 0; c < planes; ++c) {
             outputs.emplace_back(ctx, CL_MEM_WRITE_ONLY, n * element);

@@ -30,6 +30,24 @@
 #define cls_select(a, b, c) select((a), (b), (c))
 #define cls_isfinite(x) isfinite(x)
 #define CLS_BROADCAST(x) ((CLS_REAL)(x))
+/* max and min by compare and select: one instruction (x86 maxps), where fmax and fmin
+ * with their NaN rules take four in PoCL's code. Equal to fmax and fmin unless an operand
+ * is NaN (then b); used only where no lane whose result is kept can be NaN. */
+#define cls_max(a, b) select((b), (a), (a) > (b))
+#define cls_min(a, b) select((b), (a), (a) < (b))
+/* any() and all() of a comparison mask (lanes 0 or -1). PoCL 3.1's any and all test the
+ * lanes one by one (about 50 instructions for 16 lanes); Clang's vector reductions give
+ * one mask test (kortest). Other compilers use the built-ins. */
+#if defined(__clang__) && defined(__has_builtin)
+#if __has_builtin(__builtin_reduce_or)
+#define cls_any(m) (__builtin_reduce_or(m) != 0)
+#define cls_all(m) (__builtin_reduce_and(m) != 0)
+#endif
+#endif
+#ifndef cls_any
+#define cls_any(m) any(m)
+#define cls_all(m) all(m)
+#endif
 #else
 #include <cfloat>
 #include <cmath>
@@ -43,6 +61,8 @@
 typedef uint32_t uint;
 inline double cls_select(double a, double b, bool c) { return c ? b : a; }
 inline bool cls_isfinite(double x) { return std::isfinite(x); }
+inline double cls_max(double a, double b) { return std::fmax(a, b); }
+inline double cls_min(double a, double b) { return std::fmin(a, b); }
 using std::exp;
 using std::fabs;
 using std::fmax;
@@ -101,10 +121,10 @@ typedef struct {
 
 /* The surface at a pixel (or a vertex), prepared once for all lights. */
 typedef struct {
-    ClsVec3 p;    /* view-space position */
-    ClsVec3 n;    /* unit normal, zero when the normal is degenerate */
-    ClsVec3 v;    /* unit vector towards the eye, zero at the eye */
-    CLS_MASK ok;  /* n and v are both defined: diffuse and specular may be non-zero */
+    ClsVec3 p;   /* view-space position */
+    ClsVec3 n;   /* unit normal, zero when the normal is degenerate */
+    ClsVec3 v;   /* unit vector towards the eye, zero at the eye */
+    CLS_MASK ok; /* n and v are both defined: diffuse and specular may be non-zero */
 } ClsSurface;
 
 /* The material at a pixel, one value per lane. */
@@ -129,6 +149,15 @@ CLS_INLINE CLS_REAL cls_dot(ClsVec3 a, ClsVec3 b) { return a.x * b.x + a.y * b.y
 #else
 #error "the float kernels need CLS_LANES 8 or 16"
 #endif
+
+/* The float kernels' common case, tested once for the whole vector (a branch uniform over
+ * the work-item): where every lane's squared length lies in [2^-100, 2^100], a vector
+ * normalises without the exact power-of-two scaling of cls_normalize, as
+ * v / sqrt(v.v): neither the squares nor their sum can over- or underflow enough to
+ * matter (a component whose square underflows is below 2^-50 of the length), so the
+ * result is the scaled one up to rounding. Lanes outside the range (zero, denormal or
+ * huge vectors, non-finite values) take cls_normalize. */
+CLS_INLINE CLS_MASK cls_plain(CLS_REAL len2) { return (len2 >= 0x1p-100f) & (len2 <= 0x1p100f); }
 #endif
 
 /* Normalises v without overflow or underflow, for any finite v.
@@ -189,12 +218,42 @@ CLS_INLINE ClsVec3 cls_normalize(ClsVec3 v, CLS_REAL* length, CLS_MASK* ok)
 /* Prepares the surface terms shared by all lights; `eye` is the eye position in the
  * shading space (the origin in view space). Pixels whose inputs are not finite are the
  * caller's business (the host counts them and writes the background). */
+#ifdef CLS_FLOAT_LANES
+/* cls_surface where cls_plain holds on every lane for n2 = n.n and v2 = e.e, where
+ * e = v_sign (eye - p) (v_sign -1 lets a caller with the eye at the origin pass p itself):
+ * one division serves both, 1/|n| = |v| q and 1/|v| = |n| q with q = 1/(|n| |v|). */
+CLS_INLINE ClsSurface cls_surface_plain(ClsVec3 p, ClsVec3 n, ClsVec3 e, CLS_SCALAR v_sign, CLS_REAL n2, CLS_REAL v2)
+{
+    ClsSurface s;
+#ifdef CLS_FAST
+    CLS_REAL inv_n = rsqrt(n2), inv_v = rsqrt(v2);
+#else
+    CLS_REAL len_n = sqrt(n2), len_v = sqrt(v2);
+    CLS_REAL q = 1.0f / (len_n * len_v);
+    CLS_REAL inv_n = len_v * q, inv_v = len_n * q;
+#endif
+    inv_v = inv_v * v_sign;
+    ClsVec3 un = {n.x * inv_n, n.y * inv_n, n.z * inv_n};
+    ClsVec3 uv = {e.x * inv_v, e.y * inv_v, e.z * inv_v};
+    s.p = p;
+    s.n = un;
+    s.v = uv;
+    s.ok = (CLS_MASK)(-1);
+    return s;
+}
+#endif
+
 CLS_INLINE ClsSurface cls_surface(ClsVec3 p, ClsVec3 n, CLS_GLOBAL const float* eye)
 {
     ClsSurface s;
+    ClsVec3 to_eye = {(CLS_SCALAR)eye[0] - p.x, (CLS_SCALAR)eye[1] - p.y, (CLS_SCALAR)eye[2] - p.z};
+#ifdef CLS_FLOAT_LANES
+    CLS_REAL n2 = cls_dot(n, n), v2 = cls_dot(to_eye, to_eye);
+    if (cls_all(cls_plain(n2) & cls_plain(v2)))
+        return cls_surface_plain(p, n, to_eye, 1.0f, n2, v2);
+#endif
     CLS_REAL len_n, len_v;
     CLS_MASK ok_n, ok_v;
-    ClsVec3 to_eye = {(CLS_SCALAR)eye[0] - p.x, (CLS_SCALAR)eye[1] - p.y, (CLS_SCALAR)eye[2] - p.z};
     s.p = p;
     s.n = cls_normalize(n, &len_n, &ok_n);
     s.v = cls_normalize(to_eye, &len_v, &ok_v);
@@ -203,40 +262,53 @@ CLS_INLINE ClsSurface cls_surface(ClsVec3 p, ClsVec3 n, CLS_GLOBAL const float* 
 }
 
 /* ---- Elementary functions of the float kernels ---------------------------------------
- * The float kernels compute the specular power with these Cephes-style versions of exp
- * and log (S. L. Moshier's expf and logf), made of +, *, selects and bit operations only
- * (floor, convert_int16 and convert_float16 are avoided: PoCL does not vectorise them),
- * accurate to about 2 ulp on every OpenCL device, where the built-ins may be 3 to 4 ulp.
- * One log serves both forms the stable power needs (log1p near R.V = 1, log below), and
- * denormal arguments and results are handled. On PoCL 3.1 (SLEEF) the built-in float16
- * exp, log and log1p run as fast (measured, README "Accuracy"), the built-in pow 2x
- * slower. The double kernel and the host reference use the built-in (std::) functions.
- * CLS_BUILTIN_MATH or CLS_BUILTIN_POW selects the built-ins in the float kernel too
- * (benchmarks). */
-#if defined(__OPENCL_VERSION__) && !defined(CLS_DOUBLE) && !defined(CLS_BUILTIN_MATH) && \
-    !defined(CLS_BUILTIN_POW)
+ * The float kernels compute the specular power as 2^(n log2 x) with these functions, made
+ * of +, *, selects and bit operations only (floor, convert_int16 and convert_float16 are
+ * avoided: PoCL does not vectorise them). One log serves both forms the stable power
+ * needs (log1p near R.V = 1, log below). Precise: S. L. Moshier's Cephes logf polynomial
+ * (about 1 ulp) and a degree-6 minimax 2^r (relative error 4e-9 before rounding), with
+ * denormal arguments and results handled. CLS_FAST: degree-5 and degree-4 minimax
+ * polynomials (relative errors 7e-6 and 5e-6) and results below 2^-126 raised to 2^-126
+ * (an absolute error of at most 1.2e-38 times the colour coefficients). On PoCL 3.1
+ * (SLEEF) the built-in float16 exp, log and log1p run as fast as the former base-e
+ * versions of these (measured, README "Accuracy"), the built-in pow 2x slower. The double
+ * kernel and the host reference use the built-in (std::) functions. CLS_BUILTIN_MATH or
+ * CLS_BUILTIN_POW selects the built-ins in the float kernel too (benchmarks). */
+#if defined(__OPENCL_VERSION__) && !defined(CLS_DOUBLE) && !defined(CLS_BUILTIN_MATH) && !defined(CLS_BUILTIN_POW)
 #define CLS_POLY_MATH
 #endif
 
 #ifdef CLS_POLY_MATH
-/* ln(x), where x > 0 is finite (denormals included), or, where near1 is set, ln(1 + t)
- * with t in [-0.29, 0.41] given exactly (then x is ignored): the form log1p needs, whose
- * relative accuracy holds as t -> 0. Cephes logf: x = m 2^e with m in [sqrt(1/2),
- * sqrt(2)), ln(x) = f - f^2/2 + f^3 P(f) + e ln 2 with f = m - 1 (exact). */
-CLS_INLINE CLS_REAL cls_log_poly(CLS_REAL x, CLS_REAL t, CLS_MASK near1)
+/* log2(x) for a normal x >= FLT_MIN (the result is that of x 2^-e_shift, for the
+ * denormal scaling of cls_log2_poly), or, where near1 is set, log2(1 + t) for t in
+ * [-0.29, 0] given exactly (then x must be 1 + t rounded): the form log1p needs, whose
+ * relative accuracy holds as t -> 0. x = m 2^e with m in [sqrt(1/2), sqrt(2)) and
+ * f = m - 1 (exact); near1 lanes have e = 0 (x >= 0.71), so only f is replaced. A lane
+ * with x <= 0 gets a finite value of no meaning (the stable power masks those lanes). */
+CLS_INLINE CLS_REAL cls_log2_poly_normal(CLS_REAL x, CLS_MASK e_shift, CLS_REAL t, CLS_MASK near1)
 {
-    CLS_MASK tiny = x < FLT_MIN; /* denormal: scale by 2^24 first */
-    x = select(x, x * 16777216.0f, tiny);
     CLS_MASK bits = CLS_AS_INT(x);
-    CLS_MASK e = ((bits >> 23) & 0xff) - 126 - (tiny & 24); /* x = m 2^e, m in [1/2, 1) */
+    CLS_MASK e = (bits >> 23) - 126 - e_shift; /* x = m 2^e, m in [1/2, 1) */
     CLS_REAL m = CLS_AS_REAL((bits & 0x007fffff) | 0x3f000000);
     CLS_MASK low = m < 0.707106781186547524f;
     CLS_REAL f = select(m - 1.0f, m + m - 1.0f, low);
-    e = e + low; /* a true comparison is -1 */
+    e = select(e, e - 1, low);
     f = select(f, t, near1);
     /* e as a float without convert_float16 (which PoCL does not vectorise): the bits of
      * 1.5 * 2^23 + e, minus 1.5 * 2^23, exact for |e| < 2^22. */
-    CLS_REAL ef = select(CLS_AS_REAL(e + 0x4B400000) - 12582912.0f, (CLS_REAL)0.0f, near1);
+    CLS_REAL ef = CLS_AS_REAL(e + 0x4B400000) - 12582912.0f;
+#ifdef CLS_FAST
+    /* log2(1 + f) = f Q(f), Q of degree 5 minimax in relative error on [-0.293, 0.414]. */
+    CLS_REAL q = -2.061572769e-1f;
+    q = q * f + 3.181969908e-1f;
+    q = q * f - 3.664964910e-1f;
+    q = q * f + 4.798120287e-1f;
+    q = q * f - 7.212062569e-1f;
+    q = q * f + 1.442701617e+0f;
+    return f * q + ef;
+#else
+    /* Cephes logf: ln(1 + f) = f - f^2/2 + f^3 P(f) = f + f^2 (f P(f) - 1/2), then
+     * log2 = ln(1 + f) log2(e) + e in one rounding (e is an integer: no split constant). */
     CLS_REAL z = f * f;
     CLS_REAL y = 7.0376836292e-2f;
     y = y * f - 1.1514610310e-1f;
@@ -247,39 +319,58 @@ CLS_INLINE CLS_REAL cls_log_poly(CLS_REAL x, CLS_REAL t, CLS_MASK near1)
     y = y * f + 2.0000714765e-1f;
     y = y * f - 2.4999993993e-1f;
     y = y * f + 3.3333331174e-1f;
-    y = y * f * z;
-    y = y + ef * -2.12194440e-4f; /* ln 2 = 0.693359375 - 2.12194440e-4, the first part exact */
-    y = y - 0.5f * z;
-    return (f + y) + ef * 0.693359375f;
+    y = y * f - 0.5f;
+    return (f + z * y) * 1.44269504088896341f + ef;
+#endif
 }
 
-/* e^y for y <= 88.7 (y below -104 gives 0), denormal results included. Cephes expf:
- * y = k ln 2 + r with |r| <= ln(2)/2 (ln 2 in two parts, so k ln 2 is exact), e^r by a
- * degree-7 polynomial, and 2^k applied in two steps so that neither step overflows. */
-CLS_INLINE CLS_REAL cls_exp_poly(CLS_REAL y)
+/* log2(x) for any finite x > 0, denormals included. */
+CLS_INLINE CLS_REAL cls_log2_poly(CLS_REAL x)
 {
-    y = fmin(fmax(y, -104.0f), 88.7f);
-    /* k = round(y / ln 2) by adding and subtracting 1.5 * 2^23 (floor and convert_int16
-     * are not vectorised by PoCL); its bits minus those of 1.5 * 2^23 give k as an int. */
-    CLS_REAL shifted = y * 1.44269504088896341f + 12582912.0f;
+    CLS_MASK tiny = x < FLT_MIN; /* denormal: scale by 2^24 first */
+    x = select(x, x * 16777216.0f, tiny);
+    return cls_log2_poly_normal(x, tiny & 24, (CLS_REAL)(0.0f), (CLS_MASK)(0));
+}
+
+/* 2^t for t <= 0 (the power's range; t below -150 gives 0, precise, or 2^-126, fast).
+ * t = k + r with k = round(t) and |r| <= 1/2 exact, 2^r by a minimax polynomial, 2^k by
+ * exponent bits: in two steps (precise), so that neither step leaves the float range and
+ * denormal results come out right, or in one (fast). */
+CLS_INLINE CLS_REAL cls_exp2_poly(CLS_REAL t)
+{
+#ifdef CLS_FAST
+    t = cls_max(t, (CLS_REAL)(-126.0f));
+#else
+    t = cls_max(t, (CLS_REAL)(-150.0f));
+#endif
+    /* k = round(t) by adding and subtracting 1.5 * 2^23 (floor and convert_int16 are not
+     * vectorised by PoCL); the bits of the sum minus those of 1.5 * 2^23 give k as an int. */
+    CLS_REAL shifted = t + 12582912.0f;
     CLS_REAL k = shifted - 12582912.0f;
-    CLS_REAL r = y - k * 0.693359375f;
-    r = r + k * 2.12194440e-4f;
-    CLS_REAL z = r * r;
-    CLS_REAL p = 1.9875691500e-4f;
-    p = p * r + 1.3981999507e-3f;
-    p = p * r + 8.3334519073e-3f;
-    p = p * r + 4.1665795894e-2f;
-    p = p * r + 1.6666665459e-1f;
-    p = p * r + 5.0000001201e-1f;
-    p = p * z + r + 1.0f;
-    CLS_MASK ki = CLS_AS_INT(shifted) - 0x4B400000; /* -150 .. 128 */
-    CLS_MASK k1 = ki >> 1, k2 = ki - k1;
+    CLS_REAL r = t - k;
+    CLS_MASK ki = CLS_AS_INT(shifted) - 0x4B400000;
+#ifdef CLS_FAST
+    CLS_REAL p = 9.676037098e-3f; /* degree 4, relative error 5.4e-6 */
+    p = p * r + 5.600578835e-2f;
+    p = p * r + 2.402216778e-1f;
+    p = p * r + 6.931053341e-1f;
+    p = p * r + 1.0f;
+    return p * CLS_AS_REAL((ki + 127) << 23);
+#else
+    CLS_REAL p = 1.546973198e-4f; /* degree 6, relative error 3.9e-9 */
+    p = p * r + 1.341000097e-3f;
+    p = p * r + 9.618030783e-3f;
+    p = p * r + 5.550297314e-2f;
+    p = p * r + 2.402265108e-1f;
+    p = p * r + 6.931472254e-1f;
+    p = p * r + 1.0f;
+    CLS_MASK k1 = ki >> 1, k2 = ki - k1; /* -75 .. 0 each */
     return p * CLS_AS_REAL((k1 + 127) << 23) * CLS_AS_REAL((k2 + 127) << 23);
+#endif
 }
 #endif
 
-/* max(R.V, 0)^shininess with R = reflect(-L, N), for unit N, L, V.
+/* max(R.V, 0)^shininess with R = reflect(-L, N), for unit N, L, V, from d = R - V and V.
  *
  * Stable form (default): the deficit delta = 1 - R.V is computed as |R - V|^2 / 2, whose
  * rounding error is proportional to |R - V| instead of being a fixed ulp of 1, and the
@@ -288,18 +379,20 @@ CLS_INLINE CLS_REAL cls_exp_poly(CLS_REAL y)
  * "Accuracy"). Where R.V < 0.71 (delta > 0.29) the plain ln(1 - delta) is used, whose
  * argument carries no cancellation there. R.V <= 0 (delta >= 1) gives 0; shininess 0 gives
  * exactly 1 everywhere (the documented value of 0^0 here), also where R.V <= 0.
- * CLS_POWER_NAIVE: the textbook pow(max(R.V, 0), n) (as exp(n ln x) with the same
+ * CLS_POWER_NAIVE: the textbook pow(max(R.V, 0), n) (as 2^(n log2 x) with the same
  * elementary functions, so that only the formulation differs; CLS_BUILTIN_POW: with the
  * built-in pow), for the benchmarks. */
-CLS_INLINE CLS_REAL cls_specular_power(ClsVec3 r, ClsVec3 v, CLS_REAL shininess)
+CLS_INLINE CLS_REAL cls_specular_power(ClsVec3 d, ClsVec3 v, CLS_REAL shininess)
 {
     CLS_REAL zero = CLS_BROADCAST(0);
     CLS_REAL one = CLS_BROADCAST(1);
+    (void)v; /* the naive form's */
 #ifdef CLS_POWER_NAIVE
+    ClsVec3 r = {d.x + v.x, d.y + v.y, d.z + v.z};
     CLS_REAL rv = cls_dot(r, v);
     CLS_MASK lit = rv > (CLS_SCALAR)0;
 #if defined(CLS_POLY_MATH)
-    CLS_REAL power = cls_exp_poly(shininess * cls_log_poly(fmax(rv, FLT_MIN), zero, (CLS_MASK)0));
+    CLS_REAL power = cls_exp2_poly(shininess * cls_log2_poly(fmax(rv, FLT_MIN)));
 #elif defined(CLS_BUILTIN_POW)
     /* PoCL's pow, for the benchmarks (float lanes only: PoCL 3.1's pow on double8 returns
      * Inf in a lane when another lane is 0, e.g. pow(0.0118, 8)). */
@@ -308,21 +401,48 @@ CLS_INLINE CLS_REAL cls_specular_power(ClsVec3 r, ClsVec3 v, CLS_REAL shininess)
     CLS_REAL power = exp(shininess * log(rv)); /* where rv > 0: the others are masked */
 #endif
 #else
-    ClsVec3 d = {r.x - v.x, r.y - v.y, r.z - v.z};
     CLS_REAL delta = (CLS_SCALAR)0.5 * cls_dot(d, d);
     CLS_MASK lit = delta < one;
-    CLS_REAL x = (CLS_SCALAR)1 - fmin(delta, one); /* exact where delta > 0.29 */
 #ifdef CLS_POLY_MATH
-    CLS_REAL log_x = cls_log_poly(fmax(x, FLT_MIN), -delta, delta <= 0.29f);
-    CLS_REAL power = cls_exp_poly(shininess * log_x);
+    /* x = 1 - delta is exact where delta > 0.29, and at least 2^-24 where delta < 1 (the
+     * lanes kept): a normal float, so no denormal scaling. */
+    CLS_REAL x = 1.0f - delta;
+    CLS_REAL log2_x = cls_log2_poly_normal(x, (CLS_MASK)(0), -delta, delta <= 0.29f);
+    CLS_REAL power = cls_exp2_poly(shininess * log2_x);
 #else
+    CLS_REAL x = (CLS_SCALAR)1 - fmin(delta, one); /* exact where delta > 0.29 */
     CLS_REAL log_x = cls_select(log(x), log1p(-fmin(delta, CLS_BROADCAST(0.5))), delta <= (CLS_SCALAR)0.5);
     CLS_REAL power = exp(shininess * log_x);
 #endif
 #endif
     power = cls_select(zero, power, lit);
+#ifdef CLS_NONZERO_SHININESS
+    return power; /* the host knows no material has shininess 0 */
+#else
     return cls_select(power, one, shininess == (CLS_SCALAR)0);
+#endif
 }
+
+#ifdef CLS_FLOAT_LANES
+/* The lanes where cls_specular_power can be non-zero (R.V > 0, or shininess 0), from the
+ * same expressions (the compiler shares them): where no lane is lit, the float
+ * kernels skip the power and its sums, a branch uniform over the work-item (lanes that
+ * are lit but not ok are not worth a second mask test: their terms are masked out). */
+CLS_INLINE CLS_MASK cls_specular_lit(ClsVec3 d, ClsVec3 v, CLS_REAL shininess)
+{
+#ifdef CLS_POWER_NAIVE
+    ClsVec3 r = {d.x + v.x, d.y + v.y, d.z + v.z};
+    CLS_MASK lit = cls_dot(r, v) > 0.0f;
+#else
+    CLS_MASK lit = 0.5f * cls_dot(d, d) < 1.0f;
+#endif
+#ifdef CLS_NONZERO_SHININESS
+    return lit;
+#else
+    return lit | (shininess == 0.0f);
+#endif
+}
+#endif
 
 /* Saturation at the float range (README, "Accuracy"): a colour whose exact value lies
  * beyond the largest float comes out as +-FLT_MAX, never as Inf or NaN (an Inf times a
@@ -348,8 +468,18 @@ CLS_INLINE CLS_REAL cls_clamp_float(CLS_REAL x)
 
 /* *sum += k * (c * term), saturated: a colour coefficient k times a light colour c times
  * the attenuated diffuse or specular factor. */
-#define CLS_ACCUMULATE(sum, k, c, term) \
-    ((sum) = CLS_SAT((sum) + CLS_SAT((k) * CLS_SAT((CLS_SCALAR)(c) * (term)))))
+#define CLS_ACCUMULATE(sum, k, c, term) ((sum) = CLS_SAT((sum) + CLS_SAT((k)*CLS_SAT((CLS_SCALAR)(c) * (term)))))
+
+/* CLS_PREMULTIPLIED (a float kernel with one material and no saturation, set by the
+ * host): the host has multiplied each light's colours by the material's Kd and Ks and the
+ * ambient sum by its Ka, so that a term costs one multiply-add, and the kernel starts the
+ * lit sum at the ambient term; the products are finite (no CLS_SATURATE) and differ from
+ * k * (c * term) by a rounding. */
+#ifdef CLS_PREMULTIPLIED
+#define CLS_ACCUMULATE_LIGHT(sum, k, c, term) ((sum) = (sum) + (CLS_SCALAR)(c) * (term))
+#else
+#define CLS_ACCUMULATE_LIGHT(sum, k, c, term) CLS_ACCUMULATE(sum, k, c, term)
+#endif
 
 /* 1 / (kc + kl d + kq d^2) for a distance d >= 0, in Horner form kc + d (kl + kq d): d^2
  * is never formed, which overflows the float range from d = 1.8e19 and loses precision
@@ -360,9 +490,10 @@ CLS_INLINE CLS_REAL cls_clamp_float(CLS_REAL x)
  * (kc = 0 at d = 0, or an underflow) gives +Inf, saturated to FLT_MAX (CLS_SAT).
  * CLS_ATTENUATION_NAIVE: 1 / (kc + kl d + kq d2) with the squared distance d2 = d * d
  * formed first, as shaders that reuse v.v write it, kept for the benchmarks. */
-CLS_INLINE CLS_REAL cls_attenuation(CLS_REAL d, CLS_SCALAR kc, CLS_SCALAR kl, CLS_SCALAR kq)
+CLS_INLINE CLS_REAL cls_attenuation(CLS_REAL d, CLS_SCALAR kc, CLS_SCALAR kl, CLS_SCALAR kq, int plain)
 {
-    d = fmin(d, (CLS_SCALAR)FLT_MAX);
+    if (!plain) /* a plain distance (cls_plain) is far below FLT_MAX */
+        d = cls_min(d, CLS_BROADCAST(FLT_MAX));
 #ifdef CLS_ATTENUATION_NAIVE
     CLS_REAL d2 = d * d;
     return CLS_SAT((CLS_SCALAR)1 / (kc + kl * d + kq * d2));
@@ -371,69 +502,125 @@ CLS_INLINE CLS_REAL cls_attenuation(CLS_REAL d, CLS_SCALAR kc, CLS_SCALAR kl, CL
 #endif
 }
 
-/* Adds one light's attenuated diffuse and specular terms to *lit (the ambient terms are
- * summed by the caller). light points to the light's record. */
-CLS_INLINE void cls_add_light(ClsColour* lit, const ClsSurface* s, const ClsSurfaceMaterial* m,
-                              CLS_GLOBAL const ClsLight* light)
+/* Adds one light's attenuated diffuse and specular terms to *lit, given the direction
+ * towards it as t and 1/|t| (the unit L = t inv_t; a unit t with inv_t = 1 for the
+ * careful and the directional ways), its attenuation att and the lanes ok where the terms
+ * are defined. */
+CLS_INLINE void cls_light_terms(ClsColour* lit, const ClsSurface* s, const ClsSurfaceMaterial* m,
+                                CLS_GLOBAL const ClsLight* light, ClsVec3 t, CLS_REAL inv_t, CLS_REAL att, CLS_MASK ok)
 {
-    ClsVec3 l;
-    CLS_REAL att = CLS_BROADCAST(1);
-    CLS_MASK ok = s->ok;
-    if (light->position[3] == 0.0f) {
-        /* Directional: the host has already normalised the direction. */
-        l.x = CLS_BROADCAST(light->position[0]);
-        l.y = CLS_BROADCAST(light->position[1]);
-        l.z = CLS_BROADCAST(light->position[2]);
-    } else {
-        ClsVec3 to_light = {(CLS_SCALAR)light->position[0] - s->p.x,
-                            (CLS_SCALAR)light->position[1] - s->p.y,
-                            (CLS_SCALAR)light->position[2] - s->p.z};
-        CLS_REAL d;
-        CLS_MASK ok_l;
-        l = cls_normalize(to_light, &d, &ok_l);
-        ok = ok & ok_l;
-#ifndef CLS_NO_ATTENUATION
-        att = cls_attenuation(d, light->attenuation[0], light->attenuation[1],
-                              light->attenuation[2]);
-#endif
-#ifndef CLS_NO_RANGE
-        ok = ok & (d <= (CLS_SCALAR)light->attenuation[3]);
-#endif
-    }
     CLS_REAL zero = CLS_BROADCAST(0);
-    CLS_REAL n_dot_l = cls_dot(s->n, l);
-    CLS_REAL diffuse = cls_select(zero, CLS_SAT(att * fmax(n_dot_l, zero)), ok);
-    CLS_ACCUMULATE(lit->r, m->kd.r, light->diffuse[0], diffuse);
-    CLS_ACCUMULATE(lit->g, m->kd.g, light->diffuse[1], diffuse);
-    CLS_ACCUMULATE(lit->b, m->kd.b, light->diffuse[2], diffuse);
-    CLS_ACCUMULATE(lit->a, m->kd.a, light->diffuse[3], diffuse);
+    CLS_REAL n_dot_l = cls_dot(s->n, t) * inv_t;
+    CLS_REAL diffuse = cls_select(zero, CLS_SAT(att * cls_max(n_dot_l, zero)), ok);
+    CLS_ACCUMULATE_LIGHT(lit->r, m->kd.r, light->diffuse[0], diffuse);
+    CLS_ACCUMULATE_LIGHT(lit->g, m->kd.g, light->diffuse[1], diffuse);
+    CLS_ACCUMULATE_LIGHT(lit->b, m->kd.b, light->diffuse[2], diffuse);
+    CLS_ACCUMULATE_LIGHT(lit->a, m->kd.a, light->diffuse[3], diffuse);
 #ifndef CLS_NO_SPECULAR
     CLS_REAL two_nl = n_dot_l + n_dot_l;
-    ClsVec3 r = {two_nl * s->n.x - l.x, two_nl * s->n.y - l.y, two_nl * s->n.z - l.z};
-    CLS_REAL specular = cls_select(zero, CLS_SAT(att * cls_specular_power(r, s->v, m->shininess)), ok);
-    CLS_ACCUMULATE(lit->r, m->ks.r, light->specular[0], specular);
-    CLS_ACCUMULATE(lit->g, m->ks.g, light->specular[1], specular);
-    CLS_ACCUMULATE(lit->b, m->ks.b, light->specular[2], specular);
-    CLS_ACCUMULATE(lit->a, m->ks.a, light->specular[3], specular);
+    /* d = R - V = 2 (N.L) N - (L + V), L + V = t inv_t + V in one multiply-add. */
+    ClsVec3 d = {two_nl * s->n.x - (t.x * inv_t + s->v.x), two_nl * s->n.y - (t.y * inv_t + s->v.y),
+                 two_nl * s->n.z - (t.z * inv_t + s->v.z)};
+#ifdef CLS_FLOAT_LANES
+    if (!cls_any(cls_specular_lit(d, s->v, m->shininess)))
+        return; /* no lane has a highlight: the terms below would add exact zeros */
+#endif
+    CLS_REAL specular = cls_select(zero, CLS_SAT(att * cls_specular_power(d, s->v, m->shininess)), ok);
+    CLS_ACCUMULATE_LIGHT(lit->r, m->ks.r, light->specular[0], specular);
+    CLS_ACCUMULATE_LIGHT(lit->g, m->ks.g, light->specular[1], specular);
+    CLS_ACCUMULATE_LIGHT(lit->b, m->ks.b, light->specular[2], specular);
+    CLS_ACCUMULATE_LIGHT(lit->a, m->ks.a, light->specular[3], specular);
 #endif
 }
 
-/* colour = Ke + (Ka * sum(La) + lit) * tex, the final combination. tex is the texture
- * colour in modulate mode and 1 without a texture. The texture and emissive steps always
+/* cls_light_terms for a point light at distance d (attenuation and range); plain: d comes
+ * from a plain squared length (cls_plain). */
+CLS_INLINE void cls_point_light_terms(ClsColour* lit, const ClsSurface* s, const ClsSurfaceMaterial* m,
+                                      CLS_GLOBAL const ClsLight* light, ClsVec3 t, CLS_REAL inv_t, CLS_REAL d,
+                                      CLS_MASK ok, int plain)
+{
+#ifdef CLS_NO_ATTENUATION
+    CLS_REAL att = CLS_BROADCAST(1);
+#else
+    CLS_REAL att = cls_attenuation(d, light->attenuation[0], light->attenuation[1], light->attenuation[2], plain);
+#endif
+#ifndef CLS_NO_RANGE
+    ok = ok & (d <= (CLS_SCALAR)light->attenuation[3]);
+#endif
+    cls_light_terms(lit, s, m, light, t, inv_t, att, ok);
+}
+
+/* Adds one light's attenuated diffuse and specular terms to *lit (the ambient terms are
+ * summed by the caller). light points to the light's record. Each way to the direction
+ * ends in its own call of the terms, so that in the float kernels' common case (every
+ * length plain, see cls_plain) the masks are known to be all true and cost nothing. */
+CLS_INLINE void cls_add_light(ClsColour* lit, const ClsSurface* s, const ClsSurfaceMaterial* m,
+                              CLS_GLOBAL const ClsLight* light)
+{
+    if (light->position[3] == 0.0f) {
+        /* Directional: the host has already normalised the direction. */
+        ClsVec3 l = {CLS_BROADCAST(light->position[0]), CLS_BROADCAST(light->position[1]),
+                     CLS_BROADCAST(light->position[2])};
+        cls_light_terms(lit, s, m, light, l, CLS_BROADCAST(1), CLS_BROADCAST(1), s->ok);
+        return;
+    }
+    ClsVec3 to_light = {(CLS_SCALAR)light->position[0] - s->p.x, (CLS_SCALAR)light->position[1] - s->p.y,
+                        (CLS_SCALAR)light->position[2] - s->p.z};
+    CLS_REAL d;
+#ifdef CLS_FLOAT_LANES
+    CLS_REAL d2 = cls_dot(to_light, to_light);
+    if (cls_all(cls_plain(d2))) { /* the common case, see cls_plain */
+#ifdef CLS_FAST
+        CLS_REAL inv_d = rsqrt(d2);
+        d = d2 * inv_d;
+#else
+        d = sqrt(d2);
+        CLS_REAL inv_d = 1.0f / d;
+#endif
+        cls_point_light_terms(lit, s, m, light, to_light, inv_d, d, s->ok, 1);
+        return;
+    }
+#endif
+    CLS_MASK ok_l;
+    ClsVec3 l = cls_normalize(to_light, &d, &ok_l);
+    cls_point_light_terms(lit, s, m, light, l, CLS_BROADCAST(1), d, s->ok & ok_l, 0);
+}
+
+/* colour = Ke + (Ka * sum(La) + lit) * tex, the final combination (CLS_PREMULTIPLIED: lit
+ * already holds Ka * sum(La)). tex is the texture colour in modulate mode and 1 without a
+ * texture. The texture and emissive steps always
  * saturate (a texel's range is not known to the host when it picks the variant; two
  * clamps a pixel cost next to nothing). */
-CLS_INLINE ClsColour cls_combine(const ClsSurfaceMaterial* m, CLS_GLOBAL const float* ambient_sum,
-                                 ClsColour lit, ClsColour tex)
+CLS_INLINE ClsColour cls_combine(const ClsSurfaceMaterial* m, CLS_GLOBAL const float* ambient_sum, ClsColour lit,
+                                 ClsColour tex)
 {
     ClsColour c;
-#define CLS_COMBINE(ch, i)                                                                       \
-    CLS_CLAMP_FLOAT(m->ke.ch +                                                                   \
-                    CLS_CLAMP_FLOAT(CLS_SAT(CLS_SAT(m->ka.ch * (CLS_SCALAR)ambient_sum[i]) + lit.ch) * tex.ch))
+#ifdef CLS_COMBINE_UNCLAMPED
+    /* A kernel that writes RGBA8 without textures: its [0, 1] clamp gives every byte the
+     * two clamps would (the lit sum is already saturated where it can overflow, tex is 1). */
+#define CLS_COMBINE_CLAMP(x) (x)
+#else
+#define CLS_COMBINE_CLAMP(x) CLS_CLAMP_FLOAT(x)
+#endif
+#ifdef CLS_NO_EMISSIVE
+#define CLS_COMBINE_KE(ch) /* Ke = 0 */
+#else
+#define CLS_COMBINE_KE(ch) m->ke.ch +
+#endif
+#ifdef CLS_PREMULTIPLIED
+#define CLS_COMBINE(ch, i) CLS_COMBINE_CLAMP(CLS_COMBINE_KE(ch) CLS_COMBINE_CLAMP(lit.ch* tex.ch))
+#else
+#define CLS_COMBINE(ch, i)                                                                                             \
+    CLS_COMBINE_CLAMP(CLS_COMBINE_KE(ch)                                                                               \
+                          CLS_COMBINE_CLAMP(CLS_SAT(CLS_SAT(m->ka.ch*(CLS_SCALAR)ambient_sum[i]) + lit.ch) * tex.ch))
+#endif
     c.r = CLS_COMBINE(r, 0);
     c.g = CLS_COMBINE(g, 1);
     c.b = CLS_COMBINE(b, 2);
     c.a = CLS_COMBINE(a, 3);
 #undef CLS_COMBINE
+#undef CLS_COMBINE_KE
+#undef CLS_COMBINE_CLAMP
     return c;
 }
 
