@@ -7,6 +7,8 @@
 #define CLS_CHUNK 16
 #endif
 
+#include "chunk_prefetch.h"
+
 __kernel void copy_gbuffer(__global const float* px, __global const float* py, __global const float* pz,
                            __global const float* nx, __global const float* ny, __global const float* nz,
                            __global const uint* material, __global const uint* chunks, uint chunk_count,
@@ -20,24 +22,7 @@ __kernel void copy_gbuffer(__global const float* px, __global const float* py, _
     uint chunk = get_global_id(0);
     if (chunk >= chunk_count)
         return;
-#if defined(__clang__) && defined(__x86_64__)
-    /* The same prefetch as shade_pixels.cl: the planes of the chunk 8 places ahead in the
-     * list where it does not follow on from this one. */
-    if (chunk + 8 < chunk_count) {
-        uint ahead = chunks[chunk + 8];
-        if (ahead != chunks[chunk] + 8 * CLS_CHUNK) {
-            for (uint part = 0; part < CLS_CHUNK; part += 16) {
-                __builtin_prefetch(px + ahead + part);
-                __builtin_prefetch(py + ahead + part);
-                __builtin_prefetch(pz + ahead + part);
-                __builtin_prefetch(nx + ahead + part);
-                __builtin_prefetch(ny + ahead + part);
-                __builtin_prefetch(nz + ahead + part);
-                __builtin_prefetch(material + ahead + part);
-            }
-        }
-    }
-#endif
+    cls_prefetch_chunk(px, py, pz, nx, ny, nz, material, chunks, chunk, chunk_count);
     for (uint part = 0; part < CLS_CHUNK; part += 16) {
         uint base = chunks[chunk] + part;
         float16 p = vload16(0, px + base) + vload16(0, py + base) + vload16(0, pz + base);

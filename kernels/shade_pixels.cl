@@ -220,6 +220,8 @@ CLS_INLINE void add_lights(ClsColour* lit, const ClsSurface* s, const ClsSurface
     }
 }
 
+#include "chunk_prefetch.h"
+
 __kernel void shade_pixels(__global const ClsFrame* frame, __global const ClsMaterial* materials,
                            __global const ClsLight* lights, __global const float* px, __global const float* py,
                            __global const float* pz, __global const float* nx, __global const float* ny,
@@ -243,27 +245,7 @@ __kernel void shade_pixels(__global const ClsFrame* frame, __global const ClsMat
     if (chunk >= chunk_count)
         return; /* padding work-item: PoCL has no non-uniform work-groups */
     uint start = chunks[chunk];
-#if defined(__clang__) && defined(__x86_64__) && !defined(CLS_NO_PREFETCH)
-    /* Where covered chunks come in short runs (a small object on the screen), the
-     * hardware prefetcher restarts at every run and the loads wait on memory: fetch the
-     * planes of the chunk CLS_PREFETCH places ahead in the list when it does not follow
-     * on from this one (with every pixel covered the list is one run: no prefetch). */
-#define CLS_PREFETCH 8
-    if (chunk + CLS_PREFETCH < chunk_count) {
-        uint ahead = chunks[chunk + CLS_PREFETCH];
-        if (ahead != start + CLS_PREFETCH * CLS_CHUNK) {
-            for (uint part = 0; part < CLS_CHUNK; part += 16) {
-                __builtin_prefetch(px + ahead + part);
-                __builtin_prefetch(py + ahead + part);
-                __builtin_prefetch(pz + ahead + part);
-                __builtin_prefetch(nx + ahead + part);
-                __builtin_prefetch(ny + ahead + part);
-                __builtin_prefetch(nz + ahead + part);
-                __builtin_prefetch(material + ahead + part);
-            }
-        }
-    }
-#endif
+    cls_prefetch_chunk(px, py, pz, nx, ny, nz, material, chunks, chunk, chunk_count);
 
 #ifdef CLS_LIGHT_LISTS
     uint row = start / frame->stride;
