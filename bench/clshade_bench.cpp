@@ -101,6 +101,9 @@ struct KernelCase {
     PixelFormat format = PixelFormat::Rgba8;
     int light_lists = -1, local = 8, chunk = 16;
     bool skip_terms = true;
+    // true: the shader gets the G-buffer's coverage index, as after rasterize(); false: it
+    // builds the index from the material plane (a G-buffer read from a file).
+    bool given_index = true;
     size_t error_step = 7; // compare every k-th covered pixel with the reference
     std::string note;
 };
@@ -129,11 +132,13 @@ public:
         shader_.set_skip_terms(c.skip_terms);
         Image out;
         out.format = c.format;
-        ShadeStats first = shader_.shade(*c.g, c.inputs, out); // builds the variant
+        const CoverageIndex index = index_coverage(*c.g);
+        const CoverageIndex* coverage = c.given_index ? &index : nullptr;
+        ShadeStats first = shader_.shade(*c.g, c.inputs, out, coverage); // builds the variant
         shader_.copy_kernel_ms(*c.g, out, first.chunk_pixels);
         std::vector<double> kernel_ms, copy_ms, host_ms, shade_ms, cpu_ms, copy_cpu_ms;
         for (int i = 0; i < runs_; ++i) {
-            ShadeStats s = shader_.shade(*c.g, c.inputs, out);
+            ShadeStats s = shader_.shade(*c.g, c.inputs, out, coverage);
             kernel_ms.push_back(s.kernel_ms);
             cpu_ms.push_back(s.kernel_cpu_ms);
             host_ms.push_back(s.prepare_ms);
@@ -327,6 +332,16 @@ void kernel_cases(Bench& b, bool quick)
         }
         r.note = "shade() " + fmt(r.shade_ms, "%.2f") + " ms = " + fmt(100 * r.shade_ms / full_total, "%.0f") +
                  "% of full; kernel " + fmt(100 * r.time.median / full_kernel, "%.0f") + "%";
+        if (cov == 0.1) {
+            // A G-buffer without the rasterizer's coverage index (read from a file): shade()
+            // reads the material plane to build it.
+            KernelCase c{"coverage", "1080p 10% covered, no coverage index", &use, in1};
+            c.given_index = false;
+            c.error_step = 0;
+            Row& u = b.kernel(c);
+            u.note = "shade() " + fmt(u.shade_ms, "%.2f") + " ms = " + fmt(100 * u.shade_ms / full_total, "%.0f") +
+                     "% of full";
+        }
     }
 
     // Many lights.

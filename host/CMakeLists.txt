@@ -1,6 +1,7 @@
 # The clshade library (everything but main) and the clshade executable.
 add_library(clshade_core STATIC
   batch.cpp
+  coverage.cpp
   exr_header.cpp
   gbuffer.cpp
   image.cpp

@@ -312,6 +312,7 @@ private:
 // A rasterized geometry, shared by the jobs that shade it.
 struct Raster {
     GBuffer gbuffer;
+    CoverageIndex coverage; // the rasterizer's, for the shader
     glm::dmat4 view{1};
     size_t triangles = 0;
 };
@@ -729,7 +730,7 @@ BatchSummary run_batch(const BatchOptions& options)
                                 renderer.forget_meshes();
                             geo = renderer.geometry(r.scene);
                         }
-                        rasterize(geo.mesh, geo.to_clip, raster->gbuffer);
+                        rasterize(geo.mesh, geo.to_clip, raster->gbuffer, 0, nullptr, &raster->coverage);
                         raster->view = geo.view;
                         raster->triangles = geo.mesh.triangle_count();
                         w->raster_ms = ms_since(t);
@@ -840,8 +841,8 @@ BatchSummary run_batch(const BatchOptions& options)
                     w.gbuffer = "rasterized";
                     ++rasterized;
                 } else {
-                    w.image = renderer.shade_rasterized(w.raster->gbuffer, w.raster->view, *w.scene,
-                                                        request, w.report);
+                    w.image = renderer.shade_rasterized(w.raster->gbuffer, w.raster->coverage, w.raster->view,
+                                                        *w.scene, request, w.report);
                     w.report.triangles = w.raster->triangles;
                 }
                 w.shade_ms = ms_since(t) - (w.full_render ? w.raster_ms : 0) - w.report.reference_ms;

@@ -290,6 +290,7 @@ struct ThreadBins {
     size_t clipped_base = 0; // index of clipped[0] among every thread's pieces
     size_t clipped_count = 0;
     size_t covered = 0;
+    uint32_t max_material = 0; // of the covered pixels
 };
 
 // The resolve's view of the triangle that covers a pixel, kept while neighbouring pixels
@@ -308,8 +309,9 @@ struct Covering {
 
 class Rasterizer {
 public:
-    Rasterizer(const RasterMesh& mesh, const glm::dmat4& projection, GBuffer& out, const FragmentMask* mask)
-        : mesh_(mesh), out_(out), mask_(mask)
+    Rasterizer(const RasterMesh& mesh, const glm::dmat4& projection, GBuffer& out, const FragmentMask* mask,
+               CoverageIndex* coverage)
+        : mesh_(mesh), out_(out), mask_(mask), coverage_(coverage)
     {
         guard_ = std::ldexp(1.0, 20) / std::max(out.width, out.height);
         tiles_x_ = (out.width + kTile - 1) / kTile;
@@ -323,6 +325,8 @@ public:
     {
         threads_ = threads;
         bins_.assign(threads, {});
+        if (coverage_ != nullptr)
+            coverage_->reset(out_);
 
         parallel([&](int t) { transform(t); });
         parallel([&](int t) { bin(t); });
@@ -347,6 +351,11 @@ public:
         for (const ThreadBins& b : bins_) {
             stats.triangles_clipped += b.clipped_count;
             stats.pixels_covered += b.covered;
+        }
+        if (coverage_ != nullptr) {
+            coverage_->pixels_covered = stats.pixels_covered;
+            for (const ThreadBins& b : bins_)
+                coverage_->max_material = std::max(coverage_->max_material, b.max_material);
         }
         return stats;
     }
@@ -851,6 +860,7 @@ private:
         Covering cache[kCached];
         const Covering* cp = cache;
         size_t covered = 0;
+        uint32_t max_material = 0;
         for (int y = y0; y < y1; ++y) {
             const size_t row = g.index(x0, y);
             const size_t bytes = static_cast<size_t>(fill) * 4;
@@ -918,6 +928,14 @@ private:
             for (int k = 0; k < fill; k += 4)
                 stream_transposed(planes, row + k, values + k, aligned);
             stream_row(g.material.data() + row, material, bytes);
+            if (coverage_ != nullptr) {
+                uint8_t* counts = &coverage_->covered[coverage_->chunk(x0, y)];
+                for (int k = 0; k < fill; k += kChunk) {
+                    const ChunkScan c = scan_chunk(material + k);
+                    counts[k / kChunk] = static_cast<uint8_t>(c.covered);
+                    max_material = std::max(max_material, c.max_material);
+                }
+            }
             if (bary) {
                 stream_row(g.triangle.data() + row, triangle, bytes);
                 stream_row(g.b1.data() + row, b1, bytes);
@@ -925,11 +943,13 @@ private:
             }
         }
         bins_[thread].covered += covered;
+        bins_[thread].max_material = std::max(bins_[thread].max_material, max_material);
     }
 
     const RasterMesh& mesh_;
     GBuffer& out_;
     const FragmentMask* mask_;
+    CoverageIndex* coverage_; // filled in the resolve when not null
     glm::dmat4 projection_;
     double guard_ = 1;
     int tiles_x_ = 0, tiles_y_ = 0;
@@ -943,7 +963,7 @@ private:
 } // namespace
 
 RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuffer& out, int threads,
-                      const FragmentMask* mask)
+                      const FragmentMask* mask, CoverageIndex* coverage)
 {
     CLS_CHECK(out.width > 0 && out.height > 0 && out.material.size() == out.plane_size());
     CLS_CHECK_OP(out.stride, ==, (out.width + kChunk - 1) / kChunk * kChunk); // as GBuffer::allocate
@@ -953,7 +973,7 @@ RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuf
     CLS_CHECK(mesh.normals.size() == mesh.positions.size() && mesh.uvs.size() == mesh.positions.size());
     if (threads <= 0)
         threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    Rasterizer r(mesh, projection, out, mask);
+    Rasterizer r(mesh, projection, out, mask, coverage);
     return r.run(threads);
 }
 

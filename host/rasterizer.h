@@ -25,6 +25,7 @@
 
 #include <glm/glm.hpp>
 
+#include "host/coverage.h"
 #include "host/gbuffer.h"
 
 namespace clshade {
@@ -57,8 +58,9 @@ struct RasterStats {
 
 // Rasterizes `mesh` with `projection` (view space -> clip space) into `out`, which must be
 // allocated (its size is the viewport) and is overwritten. `threads` workers (0: all
-// cores). `mask` may be null.
+// cores). `mask` may be null. `coverage`, when not null, receives the coverage index of
+// `out` (host/coverage.h), built as the planes are written.
 RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuffer& out, int threads = 0,
-                      const FragmentMask* mask = nullptr);
+                      const FragmentMask* mask = nullptr, CoverageIndex* coverage = nullptr);
 
 } // namespace clshade

@@ -169,10 +169,9 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     const auto raster_start = Clock::now();
     // Masked materials discard fragments where visibility is resolved (GLSL's discard).
     const FragmentMask mask = make_fragment_mask(textures.get());
-    RasterStats raster = rasterize(geo.mesh, geo.to_clip, gbuffer, 0,
-                                   mask.discard ? &mask : nullptr);
+    CoverageIndex coverage;
+    rasterize(geo.mesh, geo.to_clip, gbuffer, 0, mask.discard ? &mask : nullptr, &coverage);
     report.raster_ms = ms_since(raster_start);
-    (void)raster;
 
     if (!request.gbuffer_out.empty()) {
         // The file holds view-space positions and normals (what `shade` reads); a
@@ -191,7 +190,7 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
         report.total_ms = ms_since(start) - report.reference_ms;
         return image;
     }
-    Image image = shade_gbuffer(gbuffer, inputs, request, report);
+    Image image = shade_gbuffer(gbuffer, &coverage, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
     report.total_ms = ms_since(start) - report.reference_ms;
     if (mode == ShadingMode::Compare) {
@@ -219,14 +218,14 @@ Image Renderer::shade(const GBuffer& gbuffer, const Scene& scene, const RenderRe
         view = glm::lookAt(scene.camera->eye, scene.camera->target, scene.camera->up);
     ShadingInputs inputs = make_shading_inputs(view_scene, view);
     inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
-    Image image = shade_gbuffer(gbuffer, inputs, request, report);
+    Image image = shade_gbuffer(gbuffer, nullptr, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
     report.total_ms = ms_since(start) - report.reference_ms;
     return image;
 }
 
-Image Renderer::shade_rasterized(const GBuffer& gbuffer, const glm::dmat4& view, const Scene& scene,
-                                 const RenderRequest& request, RenderReport& report)
+Image Renderer::shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& coverage, const glm::dmat4& view,
+                                 const Scene& scene, const RenderRequest& request, RenderReport& report)
 {
     const auto start = Clock::now();
     const double build_before = runtime_.build_ms();
@@ -235,19 +234,19 @@ Image Renderer::shade_rasterized(const GBuffer& gbuffer, const glm::dmat4& view,
     report.device = runtime_.device().name;
     ShadingInputs inputs = make_shading_inputs(scene, view);
     inputs.textures = load_scene_textures(scene);
-    Image image = shade_gbuffer(gbuffer, inputs, request, report);
+    Image image = shade_gbuffer(gbuffer, &coverage, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
     report.total_ms = ms_since(start) - report.reference_ms;
     return image;
 }
 
-Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const ShadingInputs& inputs,
+Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* coverage, const ShadingInputs& inputs,
                               const RenderRequest& request, RenderReport& report)
 {
     const double build_before = runtime_.build_ms();
     Image image;
     image.format = request.format;
-    ShadeStats stats = shader_.shade(gbuffer, inputs, image);
+    ShadeStats stats = shader_.shade(gbuffer, inputs, image, coverage);
     report.shade_ms = stats.total_ms - (runtime_.build_ms() - build_before);
     report.kernel_ms = stats.kernel_ms;
     report.pixels_covered = stats.pixels_covered;
@@ -260,7 +259,7 @@ Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const ShadingInputs& input
         if (request.format == PixelFormat::Float)
             floats = image;
         else
-            shader_.shade(gbuffer, inputs, floats);
+            shader_.shade(gbuffer, inputs, floats, coverage);
         ReferenceImage ref = reference_shade_pixels(gbuffer, inputs);
         report.reference = to_json(compare_to_reference(floats, ref, gbuffer));
         report.reference_ms = ms_since(ref_start);

@@ -92,11 +92,12 @@ public:
                 RenderReport& report);
 
     // Shades per pixel a G-buffer that was rasterized from `scene`'s geometry (image size,
-    // camera, objects, shading space; `view` is that Geometry's view matrix) with `scene`'s
-    // lights and materials: the second half of a pixel-mode render(). For batches, which
-    // rasterize each geometry once and shade it for many lighting and material variations.
-    Image shade_rasterized(const GBuffer& gbuffer, const glm::dmat4& view, const Scene& scene,
-                           const RenderRequest& request, RenderReport& report);
+    // camera, objects, shading space; `view` is that Geometry's view matrix; `coverage`
+    // the rasterizer's coverage index) with `scene`'s lights and materials: the second
+    // half of a pixel-mode render(). For batches, which rasterize each geometry once and
+    // shade it for many lighting and material variations.
+    Image shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& coverage, const glm::dmat4& view,
+                           const Scene& scene, const RenderRequest& request, RenderReport& report);
 
     // Bounds the memory of the meshes loaded from now on (load_mesh's max_bytes).
     void set_max_memory(size_t bytes) { mesh_max_bytes_ = bytes; }
@@ -105,7 +106,8 @@ public:
     void forget_meshes() { meshes_.clear(); }
 
 private:
-    Image shade_gbuffer(const GBuffer& gbuffer, const ShadingInputs& inputs,
+    // `coverage` may be null (shade() then indexes the G-buffer itself).
+    Image shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* coverage, const ShadingInputs& inputs,
                         const RenderRequest& request, RenderReport& report);
     // The per-vertex path on a G-buffer rasterized with barycentrics, and compare mode's
     // second half (host/vertex_render.cpp).

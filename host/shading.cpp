@@ -17,6 +17,7 @@
 #endif
 
 #include "host/errors.h"
+#include "host/parallel.h"
 #include "host/texture.h"
 
 namespace clshade {
@@ -82,30 +83,6 @@ float box_distance(const float* c, const float* lo, const float* hi)
     return std::sqrt(d2);
 }
 
-// Runs work(t) for t in [0, threads) on `threads` threads (the caller is thread 0) and
-// rethrows the first exception a worker threw.
-template <typename Work>
-void run_parallel(int threads, Work work)
-{
-    std::vector<std::exception_ptr> errors(threads);
-    auto guarded = [&](int t) {
-        try {
-            work(t);
-        } catch (...) {
-            errors[t] = std::current_exception();
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t)
-        pool.emplace_back(guarded, t);
-    guarded(0);
-    for (auto& thread : pool)
-        thread.join();
-    for (auto& e : errors)
-        if (e)
-            std::rethrow_exception(e);
-}
-
 bool finite_bits(float v)
 {
     uint32_t bits;
@@ -115,12 +92,6 @@ bool finite_bits(float v)
 
 // The widest chunk the preparation pass handles (PixelShader::set_chunk_pixels).
 constexpr int kMaxChunk = 64;
-
-// What one band of rows of the preparation pass found.
-struct BandScan {
-    std::vector<uint32_t> chunks;
-    size_t covered = 0; // covered pixels, finite or not (the kernel counts the others)
-};
 
 // Fills `count` pixels (a multiple of 16) of `out` from `base` with the background
 // (background_rgba8: the same packed as RGBA8). Non-temporal stores where available: the
@@ -155,81 +126,40 @@ void fill_background(Image& out, size_t base, int count, const ClsFrame& frame, 
 #endif
 }
 
-// One 16-pixel group of the material plane: the number of covered pixels and whether a
-// covered pixel's material index is out of range (m >= material_count; kNoMaterial is
-// all ones, so m + 1 wraps to 0 there and (m + 1) > material_count tests both at once).
-struct GroupScan {
-    int covered = 0;
-    bool bad = false;
-};
-
-GroupScan scan_group(const uint32_t* m, uint32_t material_count)
+// The preparation pass over rows [y0, y1), from the coverage index: lists the chunks of
+// `chunk` pixels that hold a covered pixel, fills the others of `out` with the background
+// (runs of uncovered chunks at once) and, when lo/hi are given, grows each light tile's
+// bounds by the positions it shades. Bands start on tile rows, so no two bands share a
+// tile. Only the index is read for coverage (1 byte per 16 pixels); the kernel tests the
+// inputs for finiteness itself (the background for the others, and their count).
+void scan_band(const GBuffer& g, const CoverageIndex& coverage, int chunk, int y0, int y1, uint32_t tiles_x,
+               const ClsFrame& frame, uint32_t background_rgba8, Image& out, float* lo, float* hi,
+               std::vector<uint32_t>& chunks)
 {
-    GroupScan r;
-#if defined(__SSE2__)
-    // SSE2 has no unsigned compare: biasing both sides by 2^31 makes the signed one do.
-    const __m128i none = _mm_set1_epi32(-1), one = _mm_set1_epi32(1);
-    const __m128i bias = _mm_set1_epi32(static_cast<int>(0x80000000u));
-    const __m128i limit = _mm_xor_si128(_mm_set1_epi32(static_cast<int>(material_count)), bias);
-    __m128i v[4], bad = _mm_setzero_si128();
-    for (int i = 0; i < 4; ++i) {
-        v[i] = _mm_load_si128(reinterpret_cast<const __m128i*>(m) + i); // 64-byte aligned groups
-        bad = _mm_or_si128(bad, _mm_cmpgt_epi32(_mm_xor_si128(_mm_add_epi32(v[i], one), bias), limit));
-    }
-    const __m128i e01 = _mm_packs_epi32(_mm_cmpeq_epi32(v[0], none), _mm_cmpeq_epi32(v[1], none));
-    const __m128i e23 = _mm_packs_epi32(_mm_cmpeq_epi32(v[2], none), _mm_cmpeq_epi32(v[3], none));
-    // One bit a pixel (uncovered), then the covered count by a 16-bit popcount in plain
-    // arithmetic (without -mpopcnt, __builtin_popcount is a library call).
-    unsigned x = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(e01, e23)));
-    x = x - ((x >> 1) & 0x5555u);
-    x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
-    x = (x + (x >> 4)) & 0x0F0Fu;
-    r.covered = 16 - static_cast<int>((x + (x >> 8)) & 0x1Fu);
-    r.bad = _mm_movemask_epi8(bad) != 0;
-#else
-    for (int k = 0; k < 16; ++k) {
-        r.covered += m[k] != kNoMaterial;
-        r.bad = r.bad || (m[k] + 1u > material_count);
-    }
-#endif
-    return r;
-}
-
-// The preparation pass over rows [y0, y1): lists the chunks of `chunk` pixels that hold a
-// covered pixel, counts covered pixels, fills the other chunks of `out` with the
-// background and, when lo/hi are given, grows each light tile's bounds by the positions
-// it shades. Bands start on tile rows, so no two bands share a tile. Without light
-// lists only the material plane is read (4 bytes a pixel): the kernel tests the inputs
-// for finiteness itself (the background for the others, and their count).
-void scan_band(const GBuffer& g, size_t material_count, int chunk, int y0, int y1, uint32_t tiles_x,
-               const ClsFrame& frame, uint32_t background_rgba8, Image& out, float* lo, float* hi, BandScan& result)
-{
-    result.chunks.reserve(static_cast<size_t>(y1 - y0) * g.stride / chunk);
+    chunks.clear();
+    const int per_chunk = chunk / kChunk; // index entries per chunk
     for (int y = y0; y < y1; ++y) {
+        const uint8_t* counts = &coverage.covered[coverage.chunk(0, y)];
+        int empty_from = -1; // first pixel of the current run of uncovered chunks
         for (int x0 = 0; x0 < g.stride; x0 += chunk) {
-            const size_t base = g.index(x0, y);
-            const uint32_t* m = &g.material[base];
             int covered = 0;
-            bool bad = false;
-            for (int k = 0; k < chunk; k += 16) {
-                const GroupScan group = scan_group(m + k, static_cast<uint32_t>(material_count));
-                covered += group.covered;
-                bad = bad || group.bad;
-            }
+            for (int k = 0; k < per_chunk; ++k)
+                covered += counts[x0 / kChunk + k];
             if (covered == 0) {
-                fill_background(out, base, chunk, frame, background_rgba8);
+                if (empty_from < 0)
+                    empty_from = x0;
                 continue;
             }
-            if (bad)
-                for (int k = 0; k < chunk; ++k)
-                    if (m[k] != kNoMaterial && m[k] >= material_count)
-                        throw input_error("G-buffer pixel (", x0 + k, ", ", y, "): material ", m[k],
-                                          ", expected an index below the scene's ", material_count, " materials");
-            result.covered += covered;
-            result.chunks.push_back(static_cast<uint32_t>(base));
+            if (empty_from >= 0) {
+                fill_background(out, g.index(empty_from, y), x0 - empty_from, frame, background_rgba8);
+                empty_from = -1;
+            }
+            const size_t base = g.index(x0, y);
+            chunks.push_back(static_cast<uint32_t>(base));
             if (lo != nullptr) {
                 // Grow the light tile's bounds by the chunk's valid positions (a chunk lies
                 // in one tile: 16 divides the tile side).
+                const uint32_t* m = &g.material[base];
                 const size_t t =
                     (static_cast<size_t>(y / kLightTile) * tiles_x + static_cast<size_t>(x0 / kLightTile)) * 3;
                 for (int k = 0; k < chunk; ++k) {
@@ -247,10 +177,27 @@ void scan_band(const GBuffer& g, size_t material_count, int chunk, int y0, int y
                 }
             }
         }
+        if (empty_from >= 0)
+            fill_background(out, g.index(empty_from, y), g.stride - empty_from, frame, background_rgba8);
     }
 #if defined(__SSE2__)
     _mm_sfence(); // the background's non-temporal stores are visible before anyone reads them
 #endif
+}
+
+// Throws the error for the first covered pixel whose material is not below
+// material_count (the coverage index says there is one).
+[[noreturn]] void throw_bad_material(const GBuffer& g, size_t material_count)
+{
+    for (int y = 0; y < g.height; ++y)
+        for (int x = 0; x < g.stride; ++x) {
+            const uint32_t m = g.material[g.index(x, y)];
+            if (m != kNoMaterial && m >= material_count)
+                throw input_error("G-buffer pixel (", x, ", ", y, "): material ", m,
+                                  ", expected an index below the scene's ", material_count, " materials");
+        }
+    throw input_error("G-buffer: its coverage index names material ", material_count,
+                      " or above, which no pixel has (a stale index)");
 }
 
 // Lights per tile (tiled deferred shading). A light goes into a tile's list when it is
@@ -339,8 +286,6 @@ double process_cpu_ms()
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
-
-int worker_threads() { return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u)); }
 
 } // namespace
 
@@ -490,7 +435,8 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
     return o;
 }
 
-ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Image& out)
+ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Image& out,
+                              const CoverageIndex* coverage)
 {
     const auto start = std::chrono::steady_clock::now();
     CLS_CHECK(!inputs.materials.empty());
@@ -514,9 +460,18 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     const bool lists = light_lists_mode_ >= 0 ? light_lists_mode_ == 1 : finite_range && lights.size() > 1;
     stats.light_lists = lists;
 
-    // One pass over the G-buffer: list the chunks with a covered pixel, count covered and
-    // invalid pixels, fill the other chunks with the background, and gather each light
-    // tile's bounds of the positions it shades.
+    // The coverage index: the rasterizer's, or one pass over the material plane.
+    CoverageIndex own;
+    if (coverage == nullptr) {
+        own = index_coverage(g);
+        coverage = &own;
+    }
+    CLS_CHECK(coverage->fits(g));
+    if (coverage->pixels_covered > 0 && coverage->max_material >= inputs.materials.size())
+        throw_bad_material(g, inputs.materials.size());
+
+    // One pass over the index: list the chunks with a covered pixel, fill the others with
+    // the background, and gather each light tile's bounds of the positions it shades.
     const size_t tiles = static_cast<size_t>(frame.tiles_x) * tiles_y;
     std::vector<float> lo, hi;
     if (lists) {
@@ -533,20 +488,19 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     const bool wide = chunk_pixels_ > kChunk && chunk_pixels_ <= kMaxChunk && g.stride % chunk_pixels_ == 0 && !lists;
     const int chunk = wide ? chunk_pixels_ : kChunk;
     stats.chunk_pixels = chunk;
-    // Bands of whole tile rows, one per thread.
+    // Bands of whole tile rows, one per thread; each band's list is kept between calls.
     const int threads = std::min<int>(worker_threads(), static_cast<int>(tiles_y));
-    std::vector<BandScan> bands(std::max(threads, 1));
+    band_chunks_.resize(std::max<size_t>(band_chunks_.size(), threads));
     run_parallel(threads, [&](int t) {
         const int y0 = static_cast<int>(tiles_y * t / threads) * kLightTile;
         const int y1 = std::min(g.height, static_cast<int>(tiles_y * (t + 1) / threads) * kLightTile);
-        scan_band(g, inputs.materials.size(), chunk, y0, y1, frame.tiles_x, frame, background_rgba8, out,
-                  lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, bands[t]);
+        scan_band(g, *coverage, chunk, y0, y1, frame.tiles_x, frame, background_rgba8, out,
+                  lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, band_chunks_[t]);
     });
     chunks_.clear();
-    for (const BandScan& b : bands) {
-        chunks_.insert(chunks_.end(), b.chunks.begin(), b.chunks.end());
-        stats.pixels_covered += b.covered; // less the kernel's invalid pixels, below
-    }
+    for (int t = 0; t < threads; ++t)
+        chunks_.insert(chunks_.end(), band_chunks_[t].begin(), band_chunks_[t].end());
+    stats.pixels_covered = coverage->pixels_covered; // less the kernel's invalid pixels, below
     stats.scan_ms = elapsed_ms(start);
     tile_offsets_.assign(1, 0);
     tile_lights_.clear();

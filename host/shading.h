@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "host/coverage.h"
 #include "host/gbuffer.h"
 #include "host/image.h"
 #include "host/opencl_runtime.h"
@@ -65,7 +66,7 @@ struct ShadeStats {
     bool light_lists = false;
     std::string variant;       // build options of the kernel
     int chunk_pixels = kChunk; // pixels per work-item
-    double scan_ms = 0;        // host: chunk list, counts, background fill, tile bounds
+    double scan_ms = 0;        // host: coverage index (when not given), chunk list, background, tile bounds
     double prepare_ms = 0;     // host: scan_ms and the light lists
     double kernel_ms = 0;      // device time of the shading kernel (profiling events)
     // CPU time of every thread of the process during the launch: on a CPU device, the
@@ -80,8 +81,12 @@ public:
 
     // Shades every covered pixel of `gbuffer` into `out` (resized to the G-buffer; RGBA8
     // or float per out.format). Pixels nothing covers, and covered pixels with a
-    // non-finite position or normal, get the frame's background.
-    ShadeStats shade(const GBuffer& gbuffer, const ShadingInputs& inputs, Image& out);
+    // non-finite position or normal, get the frame's background. `coverage` is the
+    // G-buffer's coverage index (host/coverage.h) when the caller has it, as after
+    // rasterize(); it must describe `gbuffer` as it is now. Without it, shade() builds one
+    // from the material plane.
+    ShadeStats shade(const GBuffer& gbuffer, const ShadingInputs& inputs, Image& out,
+                     const CoverageIndex* coverage = nullptr);
 
     // Forces per-tile light lists on or off (default: on when a light has a finite
     // effective range and there is more than one light). For benchmarks.
@@ -110,6 +115,7 @@ private:
     bool skip_terms_ = true;
     std::map<std::string, cl::Kernel> kernels_; // by build options
     std::vector<uint32_t> chunks_;
+    std::vector<std::vector<uint32_t>> band_chunks_; // per thread of the preparation pass
     std::vector<uint32_t> tile_offsets_, tile_lights_;
 };
 

@@ -97,13 +97,41 @@ bool reference_covers(const WindowTriangle& t, glm::dvec2 c, glm::dvec3* weights
     return true;
 }
 
+// The rasterizer's coverage index counts, per 16-pixel chunk, the pixels its material
+// plane covers (padding included), and the largest material among them.
+void expect_index_matches_planes(const GBuffer& g, const CoverageIndex& index)
+{
+    ASSERT_TRUE(index.fits(g));
+    size_t total = 0, wrong = 0;
+    uint32_t max_material = 0;
+    for (int y = 0; y < g.height; ++y)
+        for (int x0 = 0; x0 < g.stride; x0 += kChunk) {
+            int covered = 0;
+            for (int k = 0; k < kChunk; ++k) {
+                const uint32_t m = g.material[g.index(x0 + k, y)];
+                if (m != kNoMaterial)
+                    ++covered, max_material = std::max(max_material, m);
+            }
+            total += covered;
+            if (index.covered[index.chunk(x0, y)] != covered && ++wrong <= 5)
+                ADD_FAILURE() << "chunk at (" << x0 << ", " << y << "): index "
+                              << int(index.covered[index.chunk(x0, y)]) << ", planes " << covered;
+        }
+    EXPECT_EQ(wrong, 0u);
+    EXPECT_EQ(index.pixels_covered, total);
+    EXPECT_EQ(index.max_material, max_material);
+    EXPECT_GT(total, 0u);
+}
+
 void expect_matches_reference(int w, int h, int count, uint32_t seed, const FragmentMask* mask)
 {
     const std::vector<WindowTriangle> triangles = random_triangles(w, h, count, seed);
     const RasterMesh mesh = mesh_of(triangles);
     GBuffer g;
     g.allocate(w, h, true, size_t(1) << 30);
-    rasterize(mesh, glm::ortho(0.0, double(w), double(h), 0.0, 0.0, 1.0), g, 2, mask);
+    CoverageIndex coverage;
+    rasterize(mesh, glm::ortho(0.0, double(w), double(h), 0.0, 0.0, 1.0), g, 2, mask, &coverage);
+    expect_index_matches_planes(g, coverage);
     size_t wrong = 0, covered = 0;
     double max_uv = 0;
     for (int y = 0; y < h; ++y)
@@ -152,6 +180,32 @@ TEST(RasterPaths, MaskedPathMatchesTheReference)
     keep.has_mask.assign(400, 1);
     keep.discard = [](uint32_t, float, float) { return false; };
     expect_matches_reference(203, 157, 400, 1, &keep);
+}
+
+// A mask that discards half the fragments: the index counts what is left.
+TEST(RasterPaths, CoverageIndexCountsWhatMasksLeave)
+{
+    const int w = 203, h = 157;
+    const RasterMesh mesh = mesh_of(random_triangles(w, h, 300, 3));
+    FragmentMask half;
+    half.has_mask.assign(300, 1);
+    half.discard = [](uint32_t material, float u, float) { return (material + static_cast<int>(u * 4096)) % 2 == 0; };
+    GBuffer g;
+    g.allocate(w, h, false, size_t(1) << 30);
+    CoverageIndex coverage;
+    rasterize(mesh, glm::ortho(0.0, double(w), double(h), 0.0, 0.0, 1.0), g, 2, &half, &coverage);
+    expect_index_matches_planes(g, coverage);
+    GBuffer unmasked;
+    unmasked.allocate(w, h, false, size_t(1) << 30);
+    CoverageIndex unmasked_coverage;
+    rasterize(mesh, glm::ortho(0.0, double(w), double(h), 0.0, 0.0, 1.0), unmasked, 2, nullptr, &unmasked_coverage);
+    // Discarded fragments let deeper triangles through, but some pixels have none left.
+    EXPECT_LT(coverage.pixels_covered, unmasked_coverage.pixels_covered);
+    // And index_coverage builds the same index from the planes alone.
+    const CoverageIndex rebuilt = index_coverage(g);
+    EXPECT_EQ(rebuilt.covered, coverage.covered);
+    EXPECT_EQ(rebuilt.max_material, coverage.max_material);
+    EXPECT_EQ(rebuilt.pixels_covered, coverage.pixels_covered);
 }
 
 } // namespace

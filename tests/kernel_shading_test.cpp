@@ -14,6 +14,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
+#include "host/errors.h"
+#include "host/rasterizer.h"
 #include "host/reference.h"
 #include "host/renderer.h"
 #include "host/shading.h"
@@ -360,6 +362,88 @@ TEST(KernelVsReference, BackgroundAndInvalidPixels)
         EXPECT_EQ(image.g[i], 0.5f);
         EXPECT_EQ(image.b[i], 0.75f);
         EXPECT_EQ(image.a[i], 1.0f);
+    }
+}
+
+// --- The coverage index ----------------------------------------------------------------
+
+// Shading with the rasterizer's coverage index gives the image shade() gives when it
+// indexes the material plane itself, byte for byte: RGBA8 and float, with light lists (the
+// tile bounds come from the listed chunks) and without, on a frame that covers part of
+// its chunks with two materials. An index naming a material the scene lacks is refused
+// with the pixel that has it.
+TEST(CoverageIndex, RasterizerIndexShadesLikeTheMaterialPlane)
+{
+    // Two quads at different depths, partly overlapping, one material each.
+    RasterMesh mesh;
+    auto quad = [&](glm::vec3 lo, glm::vec3 hi, uint32_t material) {
+        const uint32_t base = static_cast<uint32_t>(mesh.positions.size());
+        for (glm::vec3 p : {lo, glm::vec3(hi.x, lo.y, lo.z), hi, glm::vec3(lo.x, hi.y, hi.z)}) {
+            mesh.positions.push_back(p);
+            mesh.normals.emplace_back(0.2f, 0.1f, 1.0f);
+            mesh.uvs.emplace_back(0.0f, 0.0f);
+        }
+        for (uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u})
+            mesh.indices.push_back(base + i);
+        for (int t = 0; t < 2; ++t) {
+            mesh.triangle_material.push_back(material);
+            mesh.triangle_cull_back.push_back(0);
+        }
+    };
+    quad({-1.5f, -0.8f, -3.0f}, {0.3f, 0.9f, -3.4f}, 0);
+    quad({-0.2f, -1.2f, -2.5f}, {1.1f, 0.2f, -2.5f}, 1);
+    GBuffer g;
+    g.allocate(203, 117, false, size_t(1) << 30);
+    CoverageIndex index;
+    rasterize(mesh, glm::perspective(glm::radians(45.0), 203.0 / 117.0, 0.1, 100.0), g, 2, nullptr, &index);
+    size_t empty_chunks = 0;
+    for (uint8_t c : index.covered)
+        empty_chunks += c == 0;
+    ASSERT_GT(empty_chunks, index.covered.size() / 5) << "the frame should leave chunks uncovered";
+    ASSERT_GT(index.pixels_covered, g.plane_size() / 5);
+
+    Scene s;
+    s.image.background = {0.25, 0.5, 0.75, 1};
+    s.materials = {test_material(8), test_material(64)};
+    s.materials[1].kd = {0.2, 0.7, 0.3, 1};
+    s.lights = {point_light({0, 0, 0}, {1, 0.1, 0.05}), point_light({-1, 1, -2}), point_light({1, -1, -2})};
+    for (Light& l : s.lights)
+        l.range = 2.0;
+    PixelShader shader(test::runtime());
+    for (int lists : {1, 0})
+        for (PixelFormat format : {PixelFormat::Rgba8, PixelFormat::Float}) {
+            SCOPED_TRACE(testing::Message() << "light lists " << lists << ", float " << (format == PixelFormat::Float));
+            shader.set_light_lists(lists);
+            const ShadingInputs in = make_shading_inputs(s, glm::dmat4(1));
+            Image with, without;
+            with.format = without.format = format;
+            const ShadeStats a = shader.shade(g, in, with, &index);
+            const ShadeStats b = shader.shade(g, in, without);
+            EXPECT_EQ(a.pixels_covered, b.pixels_covered);
+            EXPECT_EQ(a.chunks, b.chunks);
+            EXPECT_EQ(a.light_pairs, b.light_pairs);
+            EXPECT_EQ(with.rgba8, without.rgba8);
+            EXPECT_EQ(with.r, without.r);
+            EXPECT_EQ(with.g, without.g);
+            EXPECT_EQ(with.b, without.b);
+            EXPECT_EQ(with.a, without.a);
+            if (format == PixelFormat::Float) {
+                EXPECT_EQ(with.r[g.index(0, 0)], 0.25f) << "an uncovered chunk gets the background";
+                EXPECT_EQ(with.b[g.index(g.stride - 1, g.height - 1)], 0.75f);
+            }
+        }
+
+    // One material fewer than the G-buffer uses: refused, with a pixel of material 1.
+    s.materials.pop_back();
+    const ShadingInputs one = make_shading_inputs(s, glm::dmat4(1));
+    Image out;
+    try {
+        shader.shade(g, one, out, &index);
+        ADD_FAILURE() << "expected an InputError";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("material 1, expected an index below the scene's 1 materials"),
+                  std::string::npos)
+            << e.what();
     }
 }
 

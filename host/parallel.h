@@ -1,0 +1,41 @@
+// Fork-join helpers for the host passes that split an image into bands of rows.
+#pragma once
+
+#include <algorithm>
+#include <exception>
+#include <thread>
+#include <vector>
+
+namespace clshade {
+
+// The threads host passes use: one per core, at least 1 and at most 64.
+inline int worker_threads()
+{
+    return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+}
+
+// Runs work(t) for t in [0, threads) on `threads` threads (the caller is thread 0), waits
+// for all of them and rethrows the first exception a worker threw.
+template <typename Work>
+void run_parallel(int threads, Work work)
+{
+    std::vector<std::exception_ptr> errors(threads);
+    auto guarded = [&](int t) {
+        try {
+            work(t);
+        } catch (...) {
+            errors[t] = std::current_exception();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t)
+        pool.emplace_back(guarded, t);
+    guarded(0);
+    for (auto& thread : pool)
+        thread.join();
+    for (auto& e : errors)
+        if (e)
+            std::rethrow_exception(e);
+}
+
+} // namespace clshade
