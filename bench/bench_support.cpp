@@ -84,7 +84,7 @@ ShadingInputs make_inputs(const LightSetup& s)
         const double e = s.emissive ? 0.05 : 0;
         store4(cm.ke, e, e, e, 0);
         store4(cm.ka, 0.2, 0.2, 0.2, 0);
-        store4(cm.kd, 0.8 - 0.1 * m, 0.5, 0.3 + 0.1 * m, 1);
+        store4(cm.kd, 0.8 - 0.1 * m, 0.5, 0.3 + 0.1 * m, s.light_alpha ? 1 : 0);
         const double ks = s.specular ? 0.5 : 0;
         store4(cm.ks, ks, ks, ks, 0);
         cm.shininess = 32;

@@ -32,6 +32,7 @@ struct LightSetup {
     bool attenuation = true;
     bool specular = true;
     bool emissive = false;
+    bool light_alpha = true; // Kd.a = 1 (lights add to alpha); false: Kd.a = 0 (scene files' default)
     int materials = 1;
     double range = INFINITY; // every light's own range
     Precision precision = Precision::Precise;

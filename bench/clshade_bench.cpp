@@ -314,6 +314,9 @@ void kernel_cases(Bench& b, bool quick)
         s.attenuation = false;
         skip("att = (1,0,0)", s, g2);
         s = all;
+        s.light_alpha = false;
+        skip("light alpha 0 (Kd.a = 0)", s, g2);
+        s = all;
         s.specular = false;
         skip("Ks = 0", s, g2);
         s = {};

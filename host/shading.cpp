@@ -45,7 +45,8 @@ bool all_zero(const float* v, int n = 4)
 // Whether a lit term of the model can reach the float range (then the kernels saturate,
 // CLS_SATURATE, kernels/shading_model.h): a bound of Ka*La + sum of att*(Kd*Ld + Ks*Ls)
 // over every material and channel, with N.L and the specular power at most 1 and each
-// point light's attenuation at most 1/kc (unbounded when kc = 0: d -> 0). The texture
+// point light's attenuation at most 1/kc (unbounded when kc = 0: d -> 0), and 1/kc itself
+// (the kernels form it in float; fast mode's reciprocal needs it normal). The texture
 // and emissive steps always saturate, so they do not count here.
 bool may_overflow(const ShadingInputs& in)
 {
@@ -57,6 +58,8 @@ bool may_overflow(const ShadingInputs& in)
                 const bool unit =
                     l.position[3] == 0 || (l.attenuation[0] == 1 && l.attenuation[1] == 0 && l.attenuation[2] == 0);
                 const double att = unit ? 1.0 : 1.0 / l.attenuation[0]; // inf when kc = 0
+                if (!(att <= limit))
+                    return true; // 1/kc beyond the float range (the kernels' attenuation)
                 bound += att * (std::fabs(double(m.kd[c]) * l.diffuse[c]) + std::fabs(double(m.ks[c]) * l.specular[c]));
             }
             if (!(bound <= limit))
@@ -127,21 +130,33 @@ void fill_background(Image& out, size_t base, int count, const ClsFrame& frame, 
 }
 
 // The preparation pass over rows [y0, y1), from the coverage index: lists the chunks of
-// `chunk` pixels that hold a covered pixel, fills the others of `out` with the background
+// `chunk` pixels that hold a covered pixel (returns their count), fills the others of `out` with the background
 // (runs of uncovered chunks at once) and, when lo/hi are given, grows each light tile's
 // bounds by the positions it shades. Bands start on tile rows, so no two bands share a
 // tile. Only the index is read for coverage (1 byte per 16 pixels); the kernel tests the
 // inputs for finiteness itself (the background for the others, and their count).
-void scan_band(const GBuffer& g, const CoverageIndex& coverage, int chunk, int y0, int y1, uint32_t tiles_x,
-               const ClsFrame& frame, uint32_t background_rgba8, Image& out, float* lo, float* hi,
-               std::vector<uint32_t>& chunks)
+size_t scan_band(const GBuffer& g, const CoverageIndex& coverage, int chunk, int y0, int y1, uint32_t tiles_x,
+                 const ClsFrame& frame, uint32_t background_rgba8, Image& out, float* lo, float* hi,
+                 std::vector<uint32_t>& chunks)
 {
-    chunks.clear();
+    // Room for every chunk of the band (kept between calls); the list is the first
+    // entries, as many as the returned count.
+    chunks.resize(std::max(chunks.size(), static_cast<size_t>(y1 - y0) * (g.stride / chunk)));
+    uint32_t* next = chunks.data();
     const int per_chunk = chunk / kChunk; // index entries per chunk
     for (int y = y0; y < y1; ++y) {
         const uint8_t* counts = &coverage.covered[coverage.chunk(0, y)];
         int empty_from = -1; // first pixel of the current run of uncovered chunks
         for (int x0 = 0; x0 < g.stride; x0 += chunk) {
+            // Eight empty chunks at once (the common case in an empty part of the frame).
+            if (per_chunk == 1 && empty_from >= 0 && x0 + 8 * kChunk <= g.stride) {
+                uint64_t eight;
+                std::memcpy(&eight, counts + x0 / kChunk, 8);
+                if (eight == 0) {
+                    x0 += 7 * kChunk;
+                    continue;
+                }
+            }
             int covered = 0;
             for (int k = 0; k < per_chunk; ++k)
                 covered += counts[x0 / kChunk + k];
@@ -155,7 +170,7 @@ void scan_band(const GBuffer& g, const CoverageIndex& coverage, int chunk, int y
                 empty_from = -1;
             }
             const size_t base = g.index(x0, y);
-            chunks.push_back(static_cast<uint32_t>(base));
+            *next++ = static_cast<uint32_t>(base);
             if (lo != nullptr) {
                 // Grow the light tile's bounds by the chunk's valid positions (a chunk lies
                 // in one tile: 16 divides the tile side).
@@ -183,6 +198,7 @@ void scan_band(const GBuffer& g, const CoverageIndex& coverage, int chunk, int y
 #if defined(__SSE2__)
     _mm_sfence(); // the background's non-temporal stores are visible before anyone reads them
 #endif
+    return static_cast<size_t>(next - chunks.data());
 }
 
 // Throws the error for the first covered pixel whose material is not below
@@ -368,10 +384,12 @@ std::vector<float> effective_ranges(const ShadingInputs& in)
 std::string variant_options(const ShadingInputs& in, bool float_output, bool light_lists)
 {
     bool emissive = false, specular_material = false, specular_light = false;
-    bool attenuation = false, range = false;
+    bool attenuation = false, range = false, light_alpha = false;
     for (const ClsMaterial& m : in.materials) {
         emissive = emissive || !all_zero(m.ke);
         specular_material = specular_material || !all_zero(m.ks);
+        for (const ClsLight& l : in.lights)
+            light_alpha = light_alpha || double(m.kd[3]) * l.diffuse[3] != 0 || double(m.ks[3]) * l.specular[3] != 0;
     }
     std::vector<float> ranges = effective_ranges(in);
     for (size_t i = 0; i < in.lights.size(); ++i) {
@@ -404,6 +422,8 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
         o += " -DCLS_NO_ATTENUATION";
     if (!range)
         o += " -DCLS_NO_RANGE";
+    if (!light_alpha)
+        o += " -DCLS_NO_LIGHT_ALPHA";
     if (in.materials.size() == 1)
         o += " -DCLS_SINGLE_MATERIAL";
     if (in.frame.eye[0] == 0 && in.frame.eye[1] == 0 && in.frame.eye[2] == 0)
@@ -491,15 +511,16 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     // Bands of whole tile rows, one per thread; each band's list is kept between calls.
     const int threads = std::min<int>(worker_threads(), static_cast<int>(tiles_y));
     band_chunks_.resize(std::max<size_t>(band_chunks_.size(), threads));
+    std::vector<size_t> band_counts(threads);
     run_parallel(threads, [&](int t) {
         const int y0 = static_cast<int>(tiles_y * t / threads) * kLightTile;
         const int y1 = std::min(g.height, static_cast<int>(tiles_y * (t + 1) / threads) * kLightTile);
-        scan_band(g, *coverage, chunk, y0, y1, frame.tiles_x, frame, background_rgba8, out,
-                  lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, band_chunks_[t]);
+        band_counts[t] = scan_band(g, *coverage, chunk, y0, y1, frame.tiles_x, frame, background_rgba8, out,
+                                   lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, band_chunks_[t]);
     });
     chunks_.clear();
     for (int t = 0; t < threads; ++t)
-        chunks_.insert(chunks_.end(), band_chunks_[t].begin(), band_chunks_[t].end());
+        chunks_.insert(chunks_.end(), band_chunks_[t].begin(), band_chunks_[t].begin() + band_counts[t]);
     stats.pixels_covered = coverage->pixels_covered; // less the kernel's invalid pixels, below
     stats.scan_ms = elapsed_ms(start);
     tile_offsets_.assign(1, 0);
@@ -518,7 +539,7 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         stats.variant += " -DCLS_CHUNK=" + std::to_string(chunk);
     if (!skip_terms_)
         for (const char* flag : {" -DCLS_NO_EMISSIVE", " -DCLS_NO_SPECULAR", " -DCLS_NO_ATTENUATION", " -DCLS_NO_RANGE",
-                                 " -DCLS_SINGLE_MATERIAL"}) {
+                                 " -DCLS_NO_LIGHT_ALPHA", " -DCLS_SINGLE_MATERIAL"}) {
             const size_t at = stats.variant.find(flag);
             if (at != std::string::npos)
                 stats.variant.erase(at, std::strlen(flag));

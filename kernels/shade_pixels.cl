@@ -21,6 +21,8 @@
  *   CLS_POWER_NAIVE       textbook pow(max(R.V, 0), n), for the accuracy benchmark
  *   CLS_SATURATE          terms can reach the float range: clamp them (shading_model.h)
  *   CLS_NO_SPECULAR, CLS_NO_ATTENUATION, CLS_NO_RANGE, CLS_NO_EMISSIVE: skipped terms
+ *   CLS_NO_LIGHT_ALPHA    no light adds to alpha (every Kd.a Ld.a and Ks.a Ls.a is 0, as
+ *                         in the default materials): alpha is Ke.a + Ka.a sum(La.a)
  *   CLS_SINGLE_MATERIAL   every covered pixel uses material 0
  *   CLS_PREMULTIPLIED     the host folded the material's Kd, Ks, Ka into the lights and
  *                         the ambient sum (shading_model.h); CLS_SCALE_255: and the factor

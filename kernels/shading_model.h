@@ -14,8 +14,8 @@
  *   CLS_SCALAR  the scalar lane type (float or double)
  * and optionally CLS_FAST (cheaper, less accurate formulations), CLS_SATURATE (terms can
  * reach the float range: clamp them, see CLS_SAT), CLS_NO_SPECULAR, CLS_NO_ATTENUATION,
- * CLS_NO_RANGE (terms the scene does not need), and, for the accuracy benchmarks only,
- * CLS_POWER_NAIVE, CLS_NORMALIZE_NAIVE, CLS_ATTENUATION_NAIVE (the textbook formulas the
+ * CLS_NO_RANGE, CLS_NO_LIGHT_ALPHA (terms the scene does not need), and, for the
+ * accuracy benchmarks only, CLS_POWER_NAIVE, CLS_NORMALIZE_NAIVE, CLS_ATTENUATION_NAIVE (the textbook formulas the
  * stable ones replace) and CLS_BUILTIN_MATH, CLS_BUILTIN_POW (built-in exp/log/pow).
  *
  * The structs below cross the host/device boundary: plain floats, no vector types, so
@@ -160,6 +160,31 @@ CLS_INLINE CLS_REAL cls_dot(ClsVec3 a, ClsVec3 b) { return a.x * b.x + a.y * b.y
 CLS_INLINE CLS_MASK cls_plain(CLS_REAL len2) { return (len2 >= 0x1p-100f) & (len2 <= 0x1p100f); }
 #endif
 
+/* Fast mode's reciprocal square root and reciprocal, for arguments in the plain range
+ * (cls_plain; the reciprocal: a positive normal float whose reciprocal is one too). On
+ * x86 with AVX-512 (PoCL on such a CPU) the 14-bit estimates vrsqrt14ps and vrcp14ps,
+ * each refined by one Newton step (relative error about 2^-27 before rounding): PoCL 3.1
+ * lowers rsqrt to a square root and a division, two of the slowest vector instructions,
+ * where these take four cheap ones. Elsewhere (a GPU, another CPU) rsqrt and the
+ * division, which such devices do in hardware. */
+#if defined(CLS_FAST) && defined(CLS_FLOAT_LANES)
+#if defined(__clang__) && defined(__AVX512F__) && CLS_LANES == 16
+CLS_INLINE CLS_REAL cls_fast_rsqrt(CLS_REAL x)
+{
+    CLS_REAL y = __builtin_ia32_rsqrt14ps512_mask(x, (CLS_REAL)(0.0f), (ushort)0xFFFF);
+    return y * (1.5f - (0.5f * x) * (y * y)); /* y (3 - x y^2) / 2 */
+}
+CLS_INLINE CLS_REAL cls_fast_recip(CLS_REAL x)
+{
+    CLS_REAL y = __builtin_ia32_rcp14ps512_mask(x, (CLS_REAL)(0.0f), (ushort)0xFFFF);
+    return y * (2.0f - x * y);
+}
+#else
+#define cls_fast_rsqrt(x) rsqrt(x)
+#define cls_fast_recip(x) (1.0f / (x))
+#endif
+#endif
+
 /* Normalises v without overflow or underflow, for any finite v.
  * Float lanes: v is first scaled exactly, by the power of two 2^-e that brings its largest
  * component into [1, 4) (computed on the exponent bits, so no division and no rounding;
@@ -226,7 +251,7 @@ CLS_INLINE ClsSurface cls_surface_plain(ClsVec3 p, ClsVec3 n, ClsVec3 e, CLS_SCA
 {
     ClsSurface s;
 #ifdef CLS_FAST
-    CLS_REAL inv_n = rsqrt(n2), inv_v = rsqrt(v2);
+    CLS_REAL inv_n = cls_fast_rsqrt(n2), inv_v = cls_fast_rsqrt(v2);
 #else
     CLS_REAL len_n = sqrt(n2), len_v = sqrt(v2);
     CLS_REAL q = 1.0f / (len_n * len_v);
@@ -497,6 +522,13 @@ CLS_INLINE CLS_REAL cls_attenuation(CLS_REAL d, CLS_SCALAR kc, CLS_SCALAR kl, CL
 #ifdef CLS_ATTENUATION_NAIVE
     CLS_REAL d2 = d * d;
     return CLS_SAT((CLS_SCALAR)1 / (kc + kl * d + kq * d2));
+#elif defined(CLS_FAST) && defined(CLS_FLOAT_LANES) && !defined(CLS_SATURATE)
+    /* Without CLS_SATURATE the host has bounded 1/kc by FLT_MAX / 16 (host/shading.cpp,
+     * may_overflow), so the denominator is a normal float; clamped to FLT_MAX where it
+     * overflows, so that its reciprocal is 0 (or a denormal) rather than NaN. */
+    if (plain)
+        return cls_fast_recip(cls_min(kc + d * (kl + kq * d), CLS_BROADCAST(FLT_MAX)));
+    return (CLS_SCALAR)1 / (kc + d * (kl + kq * d));
 #else
     return CLS_SAT((CLS_SCALAR)1 / (kc + d * (kl + kq * d)));
 #endif
@@ -515,7 +547,9 @@ CLS_INLINE void cls_light_terms(ClsColour* lit, const ClsSurface* s, const ClsSu
     CLS_ACCUMULATE_LIGHT(lit->r, m->kd.r, light->diffuse[0], diffuse);
     CLS_ACCUMULATE_LIGHT(lit->g, m->kd.g, light->diffuse[1], diffuse);
     CLS_ACCUMULATE_LIGHT(lit->b, m->kd.b, light->diffuse[2], diffuse);
+#ifndef CLS_NO_LIGHT_ALPHA /* the host knows every Kd.a Ld.a and Ks.a Ls.a is 0 */
     CLS_ACCUMULATE_LIGHT(lit->a, m->kd.a, light->diffuse[3], diffuse);
+#endif
 #ifndef CLS_NO_SPECULAR
     CLS_REAL two_nl = n_dot_l + n_dot_l;
     /* d = R - V = 2 (N.L) N - (L + V), L + V = t inv_t + V in one multiply-add. */
@@ -529,7 +563,9 @@ CLS_INLINE void cls_light_terms(ClsColour* lit, const ClsSurface* s, const ClsSu
     CLS_ACCUMULATE_LIGHT(lit->r, m->ks.r, light->specular[0], specular);
     CLS_ACCUMULATE_LIGHT(lit->g, m->ks.g, light->specular[1], specular);
     CLS_ACCUMULATE_LIGHT(lit->b, m->ks.b, light->specular[2], specular);
+#ifndef CLS_NO_LIGHT_ALPHA
     CLS_ACCUMULATE_LIGHT(lit->a, m->ks.a, light->specular[3], specular);
+#endif
 #endif
 }
 
@@ -571,7 +607,7 @@ CLS_INLINE void cls_add_light(ClsColour* lit, const ClsSurface* s, const ClsSurf
     CLS_REAL d2 = cls_dot(to_light, to_light);
     if (cls_all(cls_plain(d2))) { /* the common case, see cls_plain */
 #ifdef CLS_FAST
-        CLS_REAL inv_d = rsqrt(d2);
+        CLS_REAL inv_d = cls_fast_rsqrt(d2);
         d = d2 * inv_d;
 #else
         d = sqrt(d2);

@@ -147,6 +147,10 @@ TEST(KernelVariants, EachSkippedTermGivesTheFullKernelsImage)
         {"no attenuation", "CLS_NO_ATTENUATION", [](ShadingInputs& in) {
              for (auto& l : in.lights) set4(l.attenuation, 1, 0, 0, l.attenuation[3]); }, false},
         {"no range", "CLS_NO_RANGE", [](ShadingInputs& in) { for (auto& l : in.lights) l.attenuation[3] = INFINITY; }, false},
+        {"no light alpha (Kd.a, Ks.a 0)", "CLS_NO_LIGHT_ALPHA", [](ShadingInputs& in) {
+             for (auto& m : in.materials) m.kd[3] = m.ks[3] = 0; }, false},
+        {"no light alpha (Ld.a, Ls.a 0)", "CLS_NO_LIGHT_ALPHA", [](ShadingInputs& in) {
+             for (auto& l : in.lights) l.diffuse[3] = l.specular[3] = 0; }, false},
         {"single material", "CLS_SINGLE_MATERIAL", [](ShadingInputs& in) { in.materials.resize(1);
              in.frame.material_count = 1; }, true},
         {"diffuse only", "CLS_NO_SPECULAR", [](ShadingInputs& in) {
