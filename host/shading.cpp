@@ -75,18 +75,59 @@ double event_ms(const cl::Event& e)
     return static_cast<double>(end - start) * 1e-6;
 }
 
-// Smallest distance from point c to the box [lo, hi].
-float box_distance(const float* c, const float* lo, const float* hi)
-{
-    float d2 = 0;
-    for (int k = 0; k < 3; ++k) {
-        float d = std::max({lo[k] - c[k], 0.0f, c[k] - hi[k]});
-        d2 += d * d;
+// Point lights with a finite range in structure-of-arrays form, padded to a multiple of
+// 4 with lights that reach nothing, for testing four at a time against boxes.
+struct SphereSet {
+    std::vector<float> x, y, z, r2;
+    std::vector<uint32_t> index; // the light's index in the scene
+    void clear() { x.clear(), y.clear(), z.clear(), r2.clear(), index.clear(); }
+    void add(float cx, float cy, float cz, float cr2, uint32_t i)
+    {
+        x.push_back(cx), y.push_back(cy), z.push_back(cz), r2.push_back(cr2), index.push_back(i);
     }
-    return std::sqrt(d2);
+    void pad()
+    {
+        while (x.size() % 4 != 0)
+            add(0, 0, 0, -1, 0); // a negative squared radius reaches nothing
+    }
+};
+
+// Calls found(k) for each sphere k of `set` that reaches the box [lo, hi] (the squared
+// distance from its centre to the box at most its r2), in order.
+template <typename Found>
+void spheres_reaching_box(const SphereSet& set, const float* lo, const float* hi, Found found)
+{
+    const size_t n = set.x.size();
+#if defined(__SSE2__)
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 lx = _mm_set1_ps(lo[0]), ly = _mm_set1_ps(lo[1]), lz = _mm_set1_ps(lo[2]);
+    const __m128 hx = _mm_set1_ps(hi[0]), hy = _mm_set1_ps(hi[1]), hz = _mm_set1_ps(hi[2]);
+    for (size_t k = 0; k < n; k += 4) {
+        const __m128 cx = _mm_loadu_ps(&set.x[k]), cy = _mm_loadu_ps(&set.y[k]), cz = _mm_loadu_ps(&set.z[k]);
+        const __m128 dx = _mm_max_ps(_mm_max_ps(_mm_sub_ps(lx, cx), _mm_sub_ps(cx, hx)), zero);
+        const __m128 dy = _mm_max_ps(_mm_max_ps(_mm_sub_ps(ly, cy), _mm_sub_ps(cy, hy)), zero);
+        const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(lz, cz), _mm_sub_ps(cz, hz)), zero);
+        const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+        int bits = _mm_movemask_ps(_mm_cmple_ps(d2, _mm_loadu_ps(&set.r2[k])));
+        for (int j = 0; bits != 0; ++j, bits >>= 1)
+            if (bits & 1)
+                found(k + j);
+    }
+#else
+    for (size_t k = 0; k < n; ++k) {
+        const float c[3] = {set.x[k], set.y[k], set.z[k]};
+        float d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+            const float d = std::max({lo[a] - c[a], 0.0f, c[a] - hi[a]});
+            d2 += d * d;
+        }
+        if (d2 <= set.r2[k])
+            found(k);
+    }
+#endif
 }
 
-bool finite_bits(float v)
+[[maybe_unused]] bool finite_bits(float v)
 {
     uint32_t bits;
     std::memcpy(&bits, &v, 4);
@@ -125,6 +166,56 @@ void fill_background(Image& out, size_t base, int count, const ClsFrame& frame, 
         std::fill_n(&out.g[base], count, frame.background[1]);
         std::fill_n(&out.b[base], count, frame.background[2]);
         std::fill_n(&out.a[base], count, frame.background[3]);
+    }
+#endif
+}
+
+// Grows the box [lo, hi] (3 floats each) by the positions of the covered pixels of
+// [base, base + count) whose position is finite (count a multiple of 16). Pixels whose
+// normal is not finite are shaded as the background, but counting them only widens the
+// box: light lists stay conservative.
+void grow_bounds(const GBuffer& g, size_t base, int count, float* lo, float* hi)
+{
+    const float* planes[3] = {&g.px[base], &g.py[base], &g.pz[base]};
+    const uint32_t* m = &g.material[base];
+#if defined(__SSE2__)
+    const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    const __m128 minus_inf = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    const __m128i exponent = _mm_set1_epi32(0x7F800000), none = _mm_set1_epi32(-1);
+    __m128 vlo[3] = {inf, inf, inf}, vhi[3] = {minus_inf, minus_inf, minus_inf};
+    for (int k = 0; k < count; k += 4) {
+        // Lanes kept: covered, and every coordinate finite (exponent bits not all ones).
+        __m128i keep = _mm_xor_si128(_mm_cmpeq_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(m + k)), none),
+                                     none);
+        __m128 p[3];
+        for (int a = 0; a < 3; ++a) {
+            p[a] = _mm_load_ps(planes[a] + k);
+            const __m128i e = _mm_and_si128(_mm_castps_si128(p[a]), exponent);
+            keep = _mm_andnot_si128(_mm_cmpeq_epi32(e, exponent), keep);
+        }
+        const __m128 mask = _mm_castsi128_ps(keep);
+        for (int a = 0; a < 3; ++a) {
+            // Dropped lanes become +inf for the minimum and -inf for the maximum.
+            vlo[a] = _mm_min_ps(vlo[a], _mm_or_ps(_mm_and_ps(mask, p[a]), _mm_andnot_ps(mask, inf)));
+            vhi[a] = _mm_max_ps(vhi[a], _mm_or_ps(_mm_and_ps(mask, p[a]), _mm_andnot_ps(mask, minus_inf)));
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        alignas(16) float l[4], h[4];
+        _mm_store_ps(l, vlo[a]);
+        _mm_store_ps(h, vhi[a]);
+        lo[a] = std::min({lo[a], l[0], l[1], l[2], l[3]});
+        hi[a] = std::max({hi[a], h[0], h[1], h[2], h[3]});
+    }
+#else
+    for (int k = 0; k < count; ++k) {
+        const float p[3] = {planes[0][k], planes[1][k], planes[2][k]};
+        if (m[k] == kNoMaterial || !finite_bits(p[0]) || !finite_bits(p[1]) || !finite_bits(p[2]))
+            continue;
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
+        }
     }
 #endif
 }
@@ -172,24 +263,11 @@ size_t scan_band(const GBuffer& g, const CoverageIndex& coverage, int chunk, int
             const size_t base = g.index(x0, y);
             *next++ = static_cast<uint32_t>(base);
             if (lo != nullptr) {
-                // Grow the light tile's bounds by the chunk's valid positions (a chunk lies
+                // Grow the light tile's bounds by the chunk's shaded positions (a chunk lies
                 // in one tile: 16 divides the tile side).
-                const uint32_t* m = &g.material[base];
                 const size_t t =
                     (static_cast<size_t>(y / kLightTile) * tiles_x + static_cast<size_t>(x0 / kLightTile)) * 3;
-                for (int k = 0; k < chunk; ++k) {
-                    const size_t i = base + k;
-                    const float p[3] = {g.px[i], g.py[i], g.pz[i]};
-                    const bool valid = m[k] != kNoMaterial && finite_bits(p[0]) && finite_bits(p[1]) &&
-                                       finite_bits(p[2]) && finite_bits(g.nx[i]) && finite_bits(g.ny[i]) &&
-                                       finite_bits(g.nz[i]);
-                    if (!valid)
-                        continue;
-                    for (int a = 0; a < 3; ++a) {
-                        lo[t + a] = std::min(lo[t + a], p[a]);
-                        hi[t + a] = std::max(hi[t + a], p[a]);
-                    }
-                }
+                grow_bounds(g, base, chunk, &lo[t], &hi[t]);
             }
         }
         if (empty_from >= 0)
@@ -229,9 +307,18 @@ void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<fl
     const uint32_t blocks_x = (tiles_x + kBlock - 1) / kBlock;
     const uint32_t blocks_y = (tiles_y + kBlock - 1) / kBlock;
     std::vector<uint32_t> always; // directional lights and lights without a range
-    for (uint32_t i = 0; i < lights.size(); ++i)
-        if (lights[i].position[3] == 0 || !std::isfinite(lights[i].attenuation[3]))
+    // The others, with squared ranges widened by 1e-5 so that rounding never drops a light
+    // the kernel's own test (d <= range) keeps: the lists stay conservative.
+    SphereSet ranged;
+    for (uint32_t i = 0; i < lights.size(); ++i) {
+        const ClsLight& l = lights[i];
+        const float r = l.attenuation[3];
+        if (l.position[3] == 0 || !std::isfinite(r))
             always.push_back(i);
+        else
+            ranged.add(l.position[0], l.position[1], l.position[2], r * r * 1.00001f, i);
+    }
+    ranged.pad();
     struct BlockRow {
         std::vector<uint32_t> counts;  // per tile of the block row, row-major
         std::vector<uint32_t> indices; // the lists in the same order
@@ -240,7 +327,7 @@ void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<fl
     std::atomic<uint32_t> next{0};
     run_parallel(threads, [&](int) {
         std::vector<uint32_t> candidates;
-        std::vector<std::vector<uint32_t>> block_lights(blocks_x);
+        std::vector<SphereSet> block_lights(blocks_x);
         for (uint32_t by = next++; by < blocks_y; by = next++) {
             const uint32_t ty0 = by * kBlock, ty1 = std::min(tiles_y, ty0 + kBlock);
             // The block's bounds, then the lights that reach them.
@@ -254,15 +341,14 @@ void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<fl
                             blo[a] = std::min(blo[a], lo[t]);
                             bhi[a] = std::max(bhi[a], hi[t]);
                         }
-                block_lights[bx].clear();
+                SphereSet& near = block_lights[bx];
+                near.clear();
                 if (blo[0] > bhi[0])
                     continue; // nothing shaded in the block
-                for (uint32_t i = 0; i < lights.size(); ++i) {
-                    const ClsLight& l = lights[i];
-                    if (l.position[3] != 0 && std::isfinite(l.attenuation[3]) &&
-                        box_distance(l.position, blo, bhi) <= l.attenuation[3])
-                        block_lights[bx].push_back(i);
-                }
+                spheres_reaching_box(ranged, blo, bhi, [&](size_t k) {
+                    near.add(ranged.x[k], ranged.y[k], ranged.z[k], ranged.r2[k], ranged.index[k]);
+                });
+                near.pad();
             }
             BlockRow& row = rows[by];
             row.counts.assign(static_cast<size_t>(ty1 - ty0) * tiles_x, 0);
@@ -274,10 +360,10 @@ void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<fl
                         continue; // nothing shaded in the tile
                     const size_t before = row.indices.size();
                     // Merge the always-on lights and the block's candidates in index order.
+                    const SphereSet& near = block_lights[tx / kBlock];
                     candidates.clear();
-                    for (uint32_t i : block_lights[tx / kBlock])
-                        if (box_distance(lights[i].position, &lo[3 * t], &hi[3 * t]) <= lights[i].attenuation[3])
-                            candidates.push_back(i);
+                    spheres_reaching_box(near, &lo[3 * t], &hi[3 * t],
+                                         [&](size_t k) { candidates.push_back(near.index[k]); });
                     std::merge(always.begin(), always.end(), candidates.begin(), candidates.end(),
                                std::back_inserter(row.indices));
                     row.counts[static_cast<size_t>(ty - ty0) * tiles_x + tx] =
