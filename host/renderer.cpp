@@ -158,18 +158,25 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
 
     // Per-vertex shading reads each pixel's triangle and barycentrics (the same rasterizer).
     const ShadingMode mode = scene.shading.mode;
-    GBuffer gbuffer;
-    gbuffer.allocate(scene.image.width, scene.image.height, mode != ShadingMode::Pixel,
-                     request.max_memory);
     std::shared_ptr<const SceneTextures> textures = load_scene_textures(scene);
     Geometry geo = geometry(scene);
     report.load_ms = ms_since(start);
     report.triangles = geo.mesh.triangle_count();
 
     const auto raster_start = Clock::now();
+    // The G-buffer of the last render is kept and reused at the same size (the rasterizer
+    // writes every pixel of every plane): a new one costs a page fault per 4 KiB.
+    const bool barycentrics = mode != ShadingMode::Pixel;
+    GBuffer& gbuffer = gbuffer_;
+    if (gbuffer.width != scene.image.width || gbuffer.height != scene.image.height ||
+        gbuffer.has_barycentrics() != barycentrics ||
+        GBuffer::bytes_for(gbuffer.width, gbuffer.height, barycentrics) > request.max_memory) {
+        gbuffer = GBuffer(); // the old planes go first: peak memory is one G-buffer
+        gbuffer.allocate(scene.image.width, scene.image.height, barycentrics, request.max_memory);
+    }
     // Masked materials discard fragments where visibility is resolved (GLSL's discard).
     const FragmentMask mask = make_fragment_mask(textures.get());
-    CoverageIndex coverage;
+    CoverageIndex& coverage = coverage_;
     rasterize(geo.mesh, geo.to_clip, gbuffer, 0, mask.discard ? &mask : nullptr, &coverage);
     report.raster_ms = ms_since(raster_start);
 

@@ -122,6 +122,10 @@ private:
     PixelShader shader_;
     VertexShader vertex_shader_;
     std::map<std::filesystem::path, Mesh> meshes_;
+    // The last render's G-buffer and its coverage index, reused by the next at the same
+    // size (render() rasterizes into them).
+    GBuffer gbuffer_;
+    CoverageIndex coverage_;
     size_t mesh_max_bytes_ = SIZE_MAX;
 };
 
