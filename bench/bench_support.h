@@ -32,7 +32,9 @@ struct LightSetup {
     bool attenuation = true;
     bool specular = true;
     bool emissive = false;
-    bool light_alpha = true; // Kd.a = 1 (lights add to alpha); false: Kd.a = 0 (scene files' default)
+    // Kd.a = 1: the lights add to alpha; false: Kd.a = 0, as a scene file's default
+    // material (alpha is then Ke.a + Ka.a sum(La.a), the kernel skips the lights' alpha).
+    bool light_alpha = false;
     int materials = 1;
     double range = INFINITY; // every light's own range
     Precision precision = Precision::Precise;

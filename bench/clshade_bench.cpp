@@ -240,7 +240,7 @@ const char* name_of(Precision p)
 void kernel_cases(Bench& b, bool quick)
 {
     const GBuffer g1080 = make_surface_gbuffer(1920, 1080, 1.0);
-    LightSetup one; // 1 point light with attenuation and specular, one material
+    LightSetup one; // 1 point light with attenuation and specular, one material with Kd.a = 0
     const ShadingInputs in1 = make_inputs(one);
 
     // The headline rows: 1 point light, every pixel covered.
@@ -289,10 +289,11 @@ void kernel_cases(Bench& b, bool quick)
     {
         LightSetup all = one;
         all.emissive = true;
+        all.light_alpha = true;
         all.materials = 2;
         all.range = 1e3; // finite: the range test stays in
         const GBuffer g2 = make_surface_gbuffer(1920, 1080, 1.0, 2);
-        b.kernel({"skip", "all terms (Ke, Ks, att, range, 2 mat)", &g2, make_inputs(all)});
+        b.kernel({"skip", "all terms (Ke, Ks, att, range, alpha, 2 mat)", &g2, make_inputs(all)});
         auto skip = [&](const char* name, LightSetup s, const GBuffer& g) {
             KernelCase full{"skip", std::string(name) + ": full kernel", &g, make_inputs(s)};
             full.skip_terms = false;
@@ -322,6 +323,8 @@ void kernel_cases(Bench& b, bool quick)
         s = {};
         s.attenuation = s.specular = false;
         skip("diffuse only", s, g1080);
+        s = {};
+        skip("1 light, Ke = 0, alpha unlit (the headline)", s, g1080);
     }
 
     // Coverage: pixels nothing covers cost nothing.
