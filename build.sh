@@ -76,7 +76,8 @@ case "${1:-}" in
   bench)
     install_packages
     build
-    bash bench/run.sh build bench/results
+    # About 10 minutes on 2 cores; writes bench.json, bench.csv, bench.txt and pareto.png.
+    build/bench/clshade-bench --runs 7 --out bench/results | tee bench/results/bench.txt
     ;;
   *)
     echo "usage: bash build.sh demo|test|build|bench" >&2
