@@ -5,13 +5,13 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <thread>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 #include "host/errors.h"
+#include "host/parallel.h"
 
 namespace clshade {
 namespace {
@@ -364,12 +364,7 @@ private:
     template <typename Work>
     void parallel(Work work)
     {
-        std::vector<std::thread> pool;
-        for (int t = 1; t < threads_; ++t)
-            pool.emplace_back(work, t);
-        work(0);
-        for (auto& thread : pool)
-            thread.join();
+        run_parallel(threads_, work);
     }
 
     std::pair<size_t, size_t> share(size_t n, int t) const { return {n * t / threads_, n * (t + 1) / threads_}; }
@@ -972,7 +967,7 @@ RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuf
     CLS_CHECK_OP(mesh.triangle_count(), <, size_t(kClipped));
     CLS_CHECK(mesh.normals.size() == mesh.positions.size() && mesh.uvs.size() == mesh.positions.size());
     if (threads <= 0)
-        threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        threads = worker_threads();
     Rasterizer r(mesh, projection, out, mask, coverage);
     return r.run(threads);
 }

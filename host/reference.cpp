@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "host/errors.h"
+#include "host/parallel.h"
 #include "host/texture.h"
 #include "kernels/shading_model.h"
 
@@ -75,7 +75,7 @@ ReferenceImage reference_shade_pixels(const GBuffer& g, const ShadingInputs& in,
     ref.a.assign(n, in.frame.background[3]);
     ref.valid.assign(n, 0);
     if (threads <= 0)
-        threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        threads = worker_threads();
     auto work = [&](int t) {
         for (int y = t; y < g.height; y += threads)
             for (int x = 0; x < g.width; ++x) {
@@ -96,12 +96,7 @@ ReferenceImage reference_shade_pixels(const GBuffer& g, const ShadingInputs& in,
                 ref.valid[i] = 1;
             }
     };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t)
-        pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool)
-        th.join();
+    run_parallel(threads, work);
     return ref;
 }
 

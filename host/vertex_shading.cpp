@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <thread>
 
 #include "host/errors.h"
+#include "host/parallel.h"
 #include "host/texture.h"
 
 namespace clshade {
@@ -30,22 +30,6 @@ constexpr size_t kLocal = 8;
 
 size_t padded_global(size_t items) { return (items + kLocal - 1) / kLocal * kLocal; }
 
-int worker_count()
-{
-    return static_cast<int>(std::max(1u, std::min(std::thread::hardware_concurrency(), 64u)));
-}
-
-// Runs work(t) for t in [0, threads) on `threads` threads (the caller's is one of them).
-template <typename Work>
-void parallel(int threads, Work work)
-{
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t)
-        pool.emplace_back(work, t);
-    work(0);
-    for (auto& thread : pool)
-        thread.join();
-}
 
 inline __attribute__((always_inline)) uint8_t to_byte(float x)
 {
@@ -259,9 +243,9 @@ InterpolateStats VertexShader::interpolate(const GBuffer& g, const RasterMesh& m
         float* __restrict planes[4] = {out.r.data(), out.g.data(), out.b.data(), out.a.data()};
         const uint32_t bg8 = pack(bg[0], bg[1], bg[2], bg[3]);
         // Rows interleaved over the threads; each pixel written once.
-        const int threads = worker_count();
+        const int threads = worker_threads();
         std::vector<size_t> covered(threads, 0);
-        parallel(threads, [&](int thread) {
+        run_parallel(threads, [&](int thread) {
             size_t count = 0;
             for (int y = thread; y < g.height; y += threads) {
                 const size_t row = g.index(0, y);

@@ -4,15 +4,16 @@
  * explicit vector arithmetic. PoCL does not vectorise the one-pixel-per-work-item form of
  * this model (calls to pow and normalize, float4 values, the light loop), and that form
  * is 30x to 60x slower on the CPU; the chunked form runs near the memory bandwidth.
- * The host passes a list of the chunks that hold at least one covered pixel, so pixels
- * nothing covers cost nothing; it fills the rest of the output with the background.
+ * The host passes a list of the chunks that hold at least one covered pixel (from the
+ * G-buffer's coverage index, host/coverage.h), so pixels nothing covers cost nothing; it
+ * fills the rest of the output with the background.
  * Covered pixels with a non-finite input get the background too; the kernel counts them
  * (invalid_count). Float lanes take a common path, chosen once per chunk, where every
  * vector length is in range (shading_model.h, cls_plain): no scaling, no masks, and
  * invalid or uncovered lanes given a harmless surface so that they do not leave it.
- * Where the per-pixel work is cheap, instructions count (about 165 vector instructions a
- * chunk precise, 145 fast, one point light, measured with gdb): keep every change
- * measured.
+ * Where the per-pixel work is cheap, instructions count, and on x86 the vector square
+ * roots and divisions most (fast mode replaces them by estimates, shading_model.h): keep
+ * every change measured (clshade-bench, kernel rows against the copy kernel).
  *
  * Build options (set by the host from the scene, see host/shading.cpp):
  *   CLS_DOUBLE            lanes in double (device-side reference), else float
