@@ -166,9 +166,10 @@ CLS_INLINE CLS_MASK cls_plain(CLS_REAL len2) { return (len2 >= 0x1p-100f) & (len
  * each refined by one Newton step (relative error about 2^-27 before rounding): PoCL 3.1
  * lowers rsqrt to a square root and a division, two of the slowest vector instructions,
  * where these take four cheap ones. Elsewhere (a GPU, another CPU) rsqrt and the
- * division, which such devices do in hardware. */
+ * division, which such devices do in hardware (CLS_NO_RECIP_ESTIMATES selects that
+ * fallback here too, for the tests). */
 #if defined(CLS_FAST) && defined(CLS_FLOAT_LANES)
-#if defined(__clang__) && defined(__AVX512F__) && CLS_LANES == 16
+#if defined(__clang__) && defined(__AVX512F__) && CLS_LANES == 16 && !defined(CLS_NO_RECIP_ESTIMATES)
 CLS_INLINE CLS_REAL cls_fast_rsqrt(CLS_REAL x)
 {
     CLS_REAL y = __builtin_ia32_rsqrt14ps512_mask(x, (CLS_REAL)(0.0f), (ushort)0xFFFF);

@@ -118,6 +118,54 @@ TEST(PrecisionModes, FastIsWithinOneLevelOfPreciseOnEveryPixel)
     }
 }
 
+// Fast mode's reciprocal square roots and reciprocals: the AVX-512 estimates with a Newton
+// step (compiled where PoCL runs on an AVX-512 CPU) and the portable fallback (rsqrt and
+// the division, what other devices compile; CLS_NO_RECIP_ESTIMATES forces it) are each
+// within 1e-5 of the double reference on the sphere up to shininess 1e4 and on the stress
+// suite's random pixels, and within 1e-5 of each other.
+TEST(PrecisionModes, FastEstimatesAndTheirFallbackAgreeWithTheReference)
+{
+    std::vector<std::pair<GBuffer, ShadingInputs>> scenes;
+    const GBuffer g = stress::make_sphere_gbuffer(kWidth, kHeight, 18, 1.3);
+    for (double shininess : {8.0, 128.0, 10000.0})
+        scenes.emplace_back(g, highlight(g, shininess));
+    const stress::StressCase c = stress::make_stress_case("well_conditioned", 5, 50000);
+    scenes.emplace_back(c.gbuffer, c.inputs);
+    for (auto& [gbuffer, in] : scenes) {
+        ShadingInputs fast = in;
+        fast.precision = Precision::Fast;
+        const ReferenceImage ref = reference_shade_pixels(gbuffer, in);
+        const ReferenceImage estimates =
+            stress::shade_with_options(test::runtime(), gbuffer, fast, "", stress::KernelOutput::Float).colours;
+        const ReferenceImage fallback = stress::shade_with_options(test::runtime(), gbuffer, fast,
+                                                                   "-DCLS_NO_RECIP_ESTIMATES",
+                                                                   stress::KernelOutput::Float)
+                                            .colours;
+        double to_ref[2] = {0, 0}, between = 0;
+        size_t compared = 0;
+        for (size_t i = 0; i < ref.valid.size(); ++i) {
+            if (!ref.valid[i])
+                continue;
+            ++compared;
+            const double* planes[3][4] = {{&ref.r[i], &ref.g[i], &ref.b[i], &ref.a[i]},
+                                          {&estimates.r[i], &estimates.g[i], &estimates.b[i], &estimates.a[i]},
+                                          {&fallback.r[i], &fallback.g[i], &fallback.b[i], &fallback.a[i]}};
+            for (int ch = 0; ch < 4; ++ch) {
+                to_ref[0] = std::max(to_ref[0], std::fabs(*planes[1][ch] - *planes[0][ch]));
+                to_ref[1] = std::max(to_ref[1], std::fabs(*planes[2][ch] - *planes[0][ch]));
+                between = std::max(between, std::fabs(*planes[1][ch] - *planes[2][ch]));
+            }
+        }
+        const double shininess = in.materials[0].shininess;
+        EXPECT_GT(compared, 10000u);
+        EXPECT_LE(to_ref[0], 1e-5) << "estimates, shininess " << shininess;
+        EXPECT_LE(to_ref[1], 1e-5) << "fallback, shininess " << shininess;
+        EXPECT_LE(between, 1e-5) << "shininess " << shininess;
+        std::printf("[ fast ] shininess %g: max abs %.3g (estimates), %.3g (fallback), %.3g between\n", shininess,
+                    to_ref[0], to_ref[1], between);
+    }
+}
+
 TEST(PrecisionModes, DoubleIsWithin1e12OfTheHostReference)
 {
     if (!test::runtime().device().fp64)
