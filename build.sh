@@ -76,7 +76,7 @@ case "${1:-}" in
   bench)
     install_packages
     build
-    # About 10 minutes on 2 cores; writes bench.json, bench.csv, bench.txt and pareto.png.
+    # About 5 minutes on 2 cores; writes bench.json, bench.csv, bench.txt and pareto.png.
     build/bench/clshade-bench --runs 7 --out bench/results | tee bench/results/bench.txt
     ;;
   *)
