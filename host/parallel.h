@@ -9,10 +9,7 @@
 namespace clshade {
 
 // The threads host passes use: one per core, at least 1 and at most 64.
-inline int worker_threads()
-{
-    return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
-}
+inline int worker_threads() { return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u)); }
 
 // Runs work(t) for t in [0, threads) on `threads` threads (the caller is thread 0), waits
 // for all of them and rethrows the first exception a worker threw.

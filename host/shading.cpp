@@ -184,8 +184,8 @@ void grow_bounds(const GBuffer& g, size_t base, int count, float* lo, float* hi)
     __m128 vlo[3] = {inf, inf, inf}, vhi[3] = {minus_inf, minus_inf, minus_inf};
     for (int k = 0; k < count; k += 4) {
         // Lanes kept: covered, and every coordinate finite (exponent bits not all ones).
-        __m128i keep = _mm_xor_si128(_mm_cmpeq_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(m + k)), none),
-                                     none);
+        __m128i keep =
+            _mm_xor_si128(_mm_cmpeq_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(m + k)), none), none);
         __m128 p[3];
         for (int a = 0; a < 3; ++a) {
             p[a] = _mm_load_ps(planes[a] + k);
@@ -540,8 +540,7 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
     return o;
 }
 
-ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Image& out,
-                              const CoverageIndex* coverage)
+ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Image& out, const CoverageIndex* coverage)
 {
     const auto start = std::chrono::steady_clock::now();
     CLS_CHECK(!inputs.materials.empty());
