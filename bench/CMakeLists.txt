@@ -25,7 +25,7 @@ target_link_libraries(precision_bench PRIVATE clshade_core clshade_warnings)
 # Per-vertex against per-pixel shading (issue 3): the tessellation sweep and the mesh rows,
 # `clshade-bench-vertex OUTDIR [--scene SCENE.json]...`.
 add_executable(clshade-bench-vertex vertex_sweep.cpp)
-target_link_libraries(clshade-bench-vertex PRIVATE clshade_core CLI11::CLI11 clshade_warnings)
+target_link_libraries(clshade-bench-vertex PRIVATE clshade_bench_support CLI11::CLI11 clshade_warnings)
 
 # Batch throughput and memory (issue 7): `cmake --build BUILD --target batch_bench` runs
 # bench/batch_bench.sh (100 bunny lighting variations at 1080p as one batch against 100

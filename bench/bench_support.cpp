@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <thread>
@@ -255,6 +256,120 @@ std::string make_temp_dir(const std::string& prefix)
     if (mkdtemp(pattern.data()) == nullptr)
         throw input_error("cannot create a temporary folder like ", pattern);
     return pattern;
+}
+
+std::filesystem::path write_uv_sphere(int rings, int segments, const std::filesystem::path& file)
+{
+    const double pi = 3.14159265358979323846;
+    std::ofstream out(file);
+    out.precision(9);
+    for (int i = 0; i <= rings; ++i)
+        for (int j = 0; j <= segments; ++j) {
+            const double theta = pi * i / rings, phi = 2 * pi * j / segments;
+            const double x = std::sin(theta) * std::cos(phi), y = std::cos(theta),
+                         z = -std::sin(theta) * std::sin(phi);
+            out << "v " << x << ' ' << y << ' ' << z << "\nvn " << x << ' ' << y << ' ' << z << '\n';
+        }
+    auto at = [&](int i, int j) { return i * (segments + 1) + j + 1; };
+    for (int i = 0; i < rings; ++i)
+        for (int j = 0; j < segments; ++j) {
+            if (i != 0)
+                out << "f " << at(i, j) << "//" << at(i, j) << ' ' << at(i + 1, j) << "//" << at(i + 1, j)
+                    << ' ' << at(i, j + 1) << "//" << at(i, j + 1) << '\n';
+            if (i != rings - 1)
+                out << "f " << at(i, j + 1) << "//" << at(i, j + 1) << ' ' << at(i + 1, j) << "//"
+                    << at(i + 1, j) << ' ' << at(i + 1, j + 1) << "//" << at(i + 1, j + 1) << '\n';
+        }
+    if (!out)
+        throw input_error(file.string(), ": cannot write the sphere mesh");
+    return file;
+}
+
+Scene vertex_sweep_scene(const std::filesystem::path& mesh, int width, int height)
+{
+    Scene s;
+    s.file = "vertex_sweep";
+    s.image.width = width;
+    s.image.height = height;
+    s.camera = Camera{};
+    Light l;
+    l.position = {0.6, 0.8, 1.6, 1};
+    l.ambient = {0.1, 0.1, 0.1, 1};
+    s.lights = {l};
+    Material m;
+    m.kd = {0.7, 0.45, 0.3, 0};
+    m.ks = {0.6, 0.6, 0.6, 0};
+    m.shininess = 40;
+    s.materials = {m};
+    Object o;
+    o.mesh = mesh;
+    s.objects = {o};
+    return s;
+}
+
+
+PathComparison compare_pixel_and_vertex(Renderer& renderer, Scene scene, const std::string& name, int runs,
+                                        bool kernel_interpolation)
+{
+    PathComparison row;
+    row.name = name;
+    RenderRequest request;
+    // The paths take turns run by run, so that a change in the machine's load (it is
+    // shared) hits both alike. Run 0 of each is a warm-up: kernel builds and PoCL's first
+    // launch of a local size.
+    struct Samples {
+        std::vector<double> total, shade, vertex_kernel, interpolate;
+    };
+    struct Path {
+        ShadingMode mode;
+        Interpolator where;
+    };
+    std::vector<Path> paths = {{ShadingMode::Pixel, Interpolator::Host}, {ShadingMode::Vertex, Interpolator::Host}};
+    if (kernel_interpolation)
+        paths.push_back({ShadingMode::Vertex, Interpolator::Kernel});
+    std::vector<Samples> samples(paths.size());
+    for (int k = 0; k <= runs; ++k)
+        for (size_t p = 0; p < paths.size(); ++p) {
+            scene.shading.mode = paths[p].mode;
+            request.interpolator = paths[p].where;
+            RenderReport r;
+            renderer.render(scene, request, r);
+            row.triangles = r.triangles;
+            if (k == 0)
+                continue;
+            samples[p].total.push_back(r.raster_ms + r.shade_ms);
+            samples[p].shade.push_back(r.shade_ms);
+            if (r.vertex) {
+                samples[p].vertex_kernel.push_back((*r.vertex)["vertex_kernel_ms"].get<double>());
+                samples[p].interpolate.push_back((*r.vertex)["interpolate_ms"].get<double>());
+            }
+        }
+    row.pixel_ms = summarise(samples[0].total).median;
+    row.pixel_min_ms = summarise(samples[0].total).min;
+    row.pixel_shade_ms = summarise(samples[0].shade).median;
+    row.vertex_ms = summarise(samples[1].total).median;
+    row.vertex_min_ms = summarise(samples[1].total).min;
+    row.vertex_shade_ms = summarise(samples[1].shade).median;
+    row.vertex_kernel_ms = summarise(samples[1].vertex_kernel).median;
+    row.interpolate_ms = summarise(samples[1].interpolate).median;
+    if (kernel_interpolation) {
+        row.vertex_kernel_interp_ms = summarise(samples[2].total).median;
+        row.interpolate_kernel_ms = summarise(samples[2].interpolate).median;
+    }
+
+    scene.shading.mode = ShadingMode::Compare;
+    request.interpolator = Interpolator::Host;
+    RenderReport r;
+    CompareImages images;
+    renderer.render(scene, request, r, &images);
+    const nlohmann::json& c = *r.compare;
+    row.pixels = c["pixels"].get<size_t>();
+    row.rmse = c["rmse"].get<double>();
+    row.max_abs = c["max_abs"].get<double>();
+    row.over1 = c["frac_over_1_255"].get<double>();
+    row.over8 = c["frac_over_8_255"].get<double>();
+    row.vertices = (*r.vertex)["vertices"].get<size_t>();
+    return row;
 }
 
 } // namespace clshade::bench

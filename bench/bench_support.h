@@ -6,12 +6,15 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "host/gbuffer.h"
 #include "host/image.h"
 #include "host/mesh.h"
+#include "host/renderer.h"
+#include "host/scene.h"
 #include "host/shading.h"
 
 namespace clshade::bench {
@@ -81,5 +84,35 @@ std::string capture(const std::string& command, int* status = nullptr);
 
 // A fresh empty folder under the system temp folder.
 std::string make_temp_dir(const std::string& prefix);
+
+// ---- per-vertex against per-pixel (clshade-bench's vertex rows, clshade-bench-vertex) ----
+
+// Writes a UV sphere of unit radius with exact normals (as tests/test_support.h
+// make_sphere) as an OBJ file: `rings` x `segments` quads, triangles at the poles.
+std::filesystem::path write_uv_sphere(int rings, int segments, const std::filesystem::path& file);
+
+// The tessellation sweep's scene: the sphere seen from z = 3, a white point light close to
+// its front (a highlight that per-vertex lighting misses at coarse tessellations).
+Scene vertex_sweep_scene(const std::filesystem::path& mesh, int width, int height);
+
+// One scene through both paths: warm render times (raster + shading) and the difference
+// of the Gouraud image from the per-pixel one (compare mode, colours as displayed).
+struct PathComparison {
+    std::string name;
+    size_t triangles = 0, vertices = 0, pixels = 0;
+    double rmse = 0, max_abs = 0, over1 = 0, over8 = 0;
+    double pixel_ms = 0, vertex_ms = 0;             // raster + shading, median
+    double pixel_min_ms = 0, vertex_min_ms = 0;     // raster + shading, fastest run
+    double pixel_shade_ms = 0, vertex_shade_ms = 0; // shading alone, median
+    double vertex_kernel_ms = 0, interpolate_ms = 0;
+    double vertex_kernel_interp_ms = 0;             // vertex path, kernel interpolation
+    double interpolate_kernel_ms = 0;
+};
+
+// Renders `scene` in pixel and vertex mode, taking turns run by run (one warm-up each), and
+// once in compare mode for the difference; kernel_interpolation adds the vertex path with
+// the interpolation done by the OpenCL kernel.
+PathComparison compare_pixel_and_vertex(Renderer& renderer, Scene scene, const std::string& name, int runs,
+                                        bool kernel_interpolation);
 
 } // namespace clshade::bench

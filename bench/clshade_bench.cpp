@@ -570,14 +570,54 @@ void render_cases(Bench& b, int runs)
     }
 }
 
+// ---- per-pixel against per-vertex: the tessellation sweep --------------------------------
+
+// The UV sphere of vertex_sweep_scene at rising tessellation, 1024x1024: per level a row for
+// each path (warm raster + shading); the per-vertex row's error is its difference from the
+// per-pixel image (whose own error against the double reference is about 3e-7), what
+// Gouraud shading loses. clshade-bench-vertex has the full sweep and real meshes.
+void vertex_cases(Bench& b, int runs, bool quick)
+{
+    const std::string dir = make_temp_dir("clshade-bench-vertex");
+    Renderer renderer;
+    for (int rings = 8; rings <= (quick ? 32 : 128); rings *= 4) {
+        const std::string name = "sphere " + std::to_string(rings) + "x" + std::to_string(2 * rings);
+        const auto mesh = write_uv_sphere(rings, 2 * rings, std::filesystem::path(dir) / (name + ".obj"));
+        const PathComparison c =
+            compare_pixel_and_vertex(renderer, vertex_sweep_scene(mesh, 1024, 1024), name, runs, false);
+        for (int vertex = 0; vertex < 2; ++vertex) {
+            Row r;
+            r.group = "vertex";
+            r.name = name + (vertex ? " per-vertex" : " per-pixel");
+            r.width = r.height = 1024;
+            r.pixels = c.pixels;
+            r.lights = 1;
+            r.time.median = vertex ? c.vertex_ms : c.pixel_ms;
+            r.time.min = vertex ? c.vertex_min_ms : c.pixel_min_ms;
+            r.time.runs = runs;
+            r.shade_ms = vertex ? c.vertex_shade_ms : c.pixel_shade_ms;
+            r.mpix_s = r.pixels / (r.time.median * 1e3);
+            if (vertex) {
+                r.max_abs = c.max_abs, r.rmse = c.rmse;
+                r.note = std::to_string(c.triangles) + " triangles; x" + fmt(c.vertex_ms / c.pixel_ms, "%.2f") +
+                         " the per-pixel time; " + fmt(100 * c.over1, "%.1f") + "% of pixels off by > 1/255";
+            } else {
+                r.note = "raster + shade; error: the per-vertex row against this image";
+            }
+            b.add(r);
+        }
+    }
+    std::filesystem::remove_all(dir);
+}
+
 // ---- textures: the same textured mesh with and without its texture -------------------------
 
 void texture_cases(Bench& b, int runs)
 {
-    const std::filesystem::path meshes = std::filesystem::path(CLSHADE_SOURCE_DIR) / "../shared/meshes";
+    const std::filesystem::path meshes = std::filesystem::path(CLSHADE_SOURCE_DIR) / "meshes";
     if (!std::filesystem::exists(meshes / "spot.obj") || !std::filesystem::exists(meshes / "spot_texture.png")) {
         Row t;
-        t.group = "textures", t.name = "spot 1080p textures on/off", t.note = "skipped: no shared spot mesh";
+        t.group = "textures", t.name = "spot 1080p textures on/off", t.note = "skipped: no meshes/spot.obj";
         b.add(t);
         return;
     }
@@ -962,6 +1002,8 @@ int run(int argc, char** argv)
         render_cases(b, runs);
     if (b.wanted("textures"))
         texture_cases(b, runs);
+    if (b.wanted("vertex"))
+        vertex_cases(b, runs, quick);
     const std::string self = std::filesystem::canonical("/proc/self/exe").string();
     if (b.wanted("cold") || b.wanted("memory"))
         process_cases(b, self);

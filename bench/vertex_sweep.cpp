@@ -22,6 +22,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_support.h"
 #include "host/errors.h"
 #include "host/renderer.h"
 #include "host/scene.h"
@@ -29,149 +30,14 @@
 namespace clshade {
 namespace {
 
-// A UV sphere of unit radius with exact normals (as tests/test_support.h make_sphere).
-std::filesystem::path write_sphere(int rings, int segments, const std::filesystem::path& file)
-{
-    const double pi = 3.14159265358979323846;
-    std::ofstream out(file);
-    out.precision(9);
-    for (int i = 0; i <= rings; ++i)
-        for (int j = 0; j <= segments; ++j) {
-            const double theta = pi * i / rings, phi = 2 * pi * j / segments;
-            const double x = std::sin(theta) * std::cos(phi), y = std::cos(theta),
-                         z = -std::sin(theta) * std::sin(phi);
-            out << "v " << x << ' ' << y << ' ' << z << "\nvn " << x << ' ' << y << ' ' << z << '\n';
-        }
-    auto at = [&](int i, int j) { return i * (segments + 1) + j + 1; };
-    for (int i = 0; i < rings; ++i)
-        for (int j = 0; j < segments; ++j) {
-            if (i != 0)
-                out << "f " << at(i, j) << "//" << at(i, j) << ' ' << at(i + 1, j) << "//" << at(i + 1, j)
-                    << ' ' << at(i, j + 1) << "//" << at(i, j + 1) << '\n';
-            if (i != rings - 1)
-                out << "f " << at(i, j + 1) << "//" << at(i, j + 1) << ' ' << at(i + 1, j) << "//"
-                    << at(i + 1, j) << ' ' << at(i + 1, j + 1) << "//" << at(i + 1, j + 1) << '\n';
-        }
-    if (!out)
-        throw input_error(file.string(), ": cannot write the sphere mesh");
-    return file;
-}
-
-// The sweep's scene: the sphere seen from z = 3, a white point light close to its front.
-Scene sphere_scene(const std::filesystem::path& mesh, int width, int height)
-{
-    Scene s;
-    s.file = "vertex_sweep";
-    s.image.width = width;
-    s.image.height = height;
-    s.camera = Camera{};
-    Light l;
-    l.position = {0.6, 0.8, 1.6, 1};
-    l.ambient = {0.1, 0.1, 0.1, 1};
-    s.lights = {l};
-    Material m;
-    m.kd = {0.7, 0.45, 0.3, 0};
-    m.ks = {0.6, 0.6, 0.6, 0};
-    m.shininess = 40;
-    s.materials = {m};
-    Object o;
-    o.mesh = mesh;
-    s.objects = {o};
-    return s;
-}
-
-double median(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
-}
-
-struct Row {
-    std::string name;
-    size_t triangles = 0, vertices = 0, pixels = 0;
-    double rmse = 0, max_abs = 0, over1 = 0, over8 = 0;
-    double pixel_ms = 0, vertex_ms = 0;             // raster + shading, median
-    double pixel_min_ms = 0, vertex_min_ms = 0;     // raster + shading, fastest run
-    double pixel_shade_ms = 0, vertex_shade_ms = 0; // shading alone, median
-    double vertex_kernel_ms = 0, interpolate_ms = 0;
-    double vertex_kernel_interp_ms = 0;             // vertex path, kernel interpolation
-    double interpolate_kernel_ms = 0;
-};
-
-// Times the scene in pixel and vertex mode (runs warm renders after one warm-up each) and
-// measures the difference in compare mode.
-Row measure(Renderer& renderer, Scene scene, const std::string& name, int runs, bool kernel_interpolation)
-{
-    Row row;
-    row.name = name;
-    RenderRequest request;
-    // The paths take turns run by run, so that a change in the machine's load (it is
-    // shared) hits both alike. Run 0 of each is a warm-up: kernel builds and PoCL's first
-    // launch of a local size.
-    struct Samples {
-        std::vector<double> total, shade, vertex_kernel, interpolate;
-    };
-    struct Path {
-        ShadingMode mode;
-        Interpolator where;
-    };
-    std::vector<Path> paths = {{ShadingMode::Pixel, Interpolator::Host}, {ShadingMode::Vertex, Interpolator::Host}};
-    if (kernel_interpolation)
-        paths.push_back({ShadingMode::Vertex, Interpolator::Kernel});
-    std::vector<Samples> samples(paths.size());
-    for (int k = 0; k <= runs; ++k)
-        for (size_t p = 0; p < paths.size(); ++p) {
-            scene.shading.mode = paths[p].mode;
-            request.interpolator = paths[p].where;
-            RenderReport r;
-            renderer.render(scene, request, r);
-            row.triangles = r.triangles;
-            if (k == 0)
-                continue;
-            samples[p].total.push_back(r.raster_ms + r.shade_ms);
-            samples[p].shade.push_back(r.shade_ms);
-            if (r.vertex) {
-                samples[p].vertex_kernel.push_back((*r.vertex)["vertex_kernel_ms"].get<double>());
-                samples[p].interpolate.push_back((*r.vertex)["interpolate_ms"].get<double>());
-            }
-        }
-    auto fastest = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
-    row.pixel_ms = median(samples[0].total);
-    row.pixel_min_ms = fastest(samples[0].total);
-    row.pixel_shade_ms = median(samples[0].shade);
-    row.vertex_ms = median(samples[1].total);
-    row.vertex_min_ms = fastest(samples[1].total);
-    row.vertex_shade_ms = median(samples[1].shade);
-    row.vertex_kernel_ms = median(samples[1].vertex_kernel);
-    row.interpolate_ms = median(samples[1].interpolate);
-    if (kernel_interpolation) {
-        row.vertex_kernel_interp_ms = median(samples[2].total);
-        row.interpolate_kernel_ms = median(samples[2].interpolate);
-    }
-
-    scene.shading.mode = ShadingMode::Compare;
-    request.interpolator = Interpolator::Host;
-    RenderReport r;
-    CompareImages images;
-    renderer.render(scene, request, r, &images);
-    const nlohmann::json& c = *r.compare;
-    row.pixels = c["pixels"].get<size_t>();
-    row.rmse = c["rmse"].get<double>();
-    row.max_abs = c["max_abs"].get<double>();
-    row.over1 = c["frac_over_1_255"].get<double>();
-    row.over8 = c["frac_over_8_255"].get<double>();
-    row.vertices = (*r.vertex)["vertices"].get<size_t>();
-    return row;
-}
-
-void print_rows(const std::vector<Row>& rows, bool kernel_interpolation)
+void print_rows(const std::vector<bench::PathComparison>& rows, bool kernel_interpolation)
 {
     std::printf("%-16s %9s %8s %9s %8s %8s %8s %15s %15s %6s %9s %9s", "case", "triangles", "vertices", "rmse",
                 "max_abs", ">1/255", ">8/255", "pixel ms med/min", "vertex med/min", "ratio", "px shade", "vx shade");
     if (kernel_interpolation)
         std::printf(" %9s %9s", "interp h", "interp k");
     std::printf("\n");
-    for (const Row& r : rows) {
+    for (const bench::PathComparison& r : rows) {
         std::printf("%-16s %9zu %8zu %9.6f %8.5f %8.5f %8.5f %7.2f/%7.2f %7.2f/%7.2f %6.2f %9.2f %9.2f",
                     r.name.c_str(), r.triangles, r.vertices, r.rmse, r.max_abs, r.over1, r.over8, r.pixel_ms,
                     r.pixel_min_ms, r.vertex_ms, r.vertex_min_ms, r.vertex_ms / r.pixel_ms, r.pixel_shade_ms,
@@ -182,13 +48,13 @@ void print_rows(const std::vector<Row>& rows, bool kernel_interpolation)
     }
 }
 
-void write_csv(const std::vector<Row>& rows, const std::filesystem::path& file)
+void write_csv(const std::vector<bench::PathComparison>& rows, const std::filesystem::path& file)
 {
     std::ofstream out(file);
     out << "case,triangles,vertices,pixels,rmse,max_abs,frac_over_1_255,frac_over_8_255,pixel_ms,vertex_ms,"
            "pixel_min_ms,vertex_min_ms,vertex_over_pixel,pixel_shade_ms,vertex_shade_ms,vertex_kernel_ms,interpolate_host_ms,"
            "interpolate_kernel_ms,vertex_ms_kernel_interpolation\n";
-    for (const Row& r : rows)
+    for (const bench::PathComparison& r : rows)
         out << r.name << ',' << r.triangles << ',' << r.vertices << ',' << r.pixels << ',' << r.rmse << ','
             << r.max_abs << ',' << r.over1 << ',' << r.over8 << ',' << r.pixel_ms << ',' << r.vertex_ms << ','
             << r.pixel_min_ms << ',' << r.vertex_min_ms << ',' << r.vertex_ms / r.pixel_ms << ',' << r.pixel_shade_ms << ',' << r.vertex_shade_ms << ','
@@ -221,12 +87,13 @@ int run(int argc, char** argv)
     Renderer renderer;
     std::printf("device: %s; %d warm runs per case (median and fastest)\n\n", renderer.runtime().device().name.c_str(), runs);
 
-    std::vector<Row> sweep;
+    std::vector<bench::PathComparison> sweep;
     for (int rings = 8; rings <= max_rings; rings *= 2) {
-        const auto mesh = write_sphere(rings, 2 * rings,
+        const auto mesh = bench::write_uv_sphere(rings, 2 * rings,
                                        std::filesystem::path(out_dir) / ("sphere_" + std::to_string(rings) + ".obj"));
         const std::string name = "sphere " + std::to_string(rings) + "x" + std::to_string(2 * rings);
-        sweep.push_back(measure(renderer, sphere_scene(mesh, width, height), name, runs, false));
+        sweep.push_back(bench::compare_pixel_and_vertex(renderer, bench::vertex_sweep_scene(mesh, width, height), name,
+                                                        runs, false));
         std::printf("%s done\n", name.c_str());
         std::fflush(stdout);
     }
@@ -239,11 +106,12 @@ int run(int argc, char** argv)
     write_csv(sweep, std::filesystem::path(out_dir) / "vertex_sweep.csv");
 
     if (!scenes.empty()) {
-        std::vector<Row> rows;
+        std::vector<bench::PathComparison> rows;
         for (const std::string& file : scenes) {
             Scene scene = load_scene(file);
             parse_size(scene_size, scene.image.width, scene.image.height);
-            rows.push_back(measure(renderer, scene, std::filesystem::path(file).stem().string(), runs, true));
+            rows.push_back(bench::compare_pixel_and_vertex(renderer, scene, std::filesystem::path(file).stem().string(),
+                                                           runs, true));
         }
         std::printf("\nScenes at %s (times: raster + shading, ms; interp h / k: host / kernel interpolation):\n",
                     scene_size.c_str());
