@@ -16,6 +16,8 @@ packages=(
   cmake g++ make pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libglm-dev libopenmesh-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev
+  # OpenImageIO's CMake package names its command-line tools and fails without them.
+  openimageio-tools
   libgtest-dev
   libosmesa6-dev libgl-dev
   clang libclang-rt-14-dev
@@ -76,7 +78,7 @@ case "${1:-}" in
   bench)
     install_packages
     build
-    # About 5 minutes on 2 cores; writes bench.json, bench.csv, bench.txt and pareto.png.
+    # About a minute on 2 cores; writes bench.json, bench.csv, bench.txt and pareto.png.
     build/bench/clshade-bench --runs 7 --out bench/results | tee bench/results/bench.txt
     ;;
   *)
