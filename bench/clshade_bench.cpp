@@ -106,6 +106,7 @@ struct KernelCase {
     bool given_index = true;
     size_t error_step = 7; // compare every k-th covered pixel with the reference
     std::string note;
+    bool note_lists = false; // add whether the shader used tile light lists to the note
 };
 
 class Bench {
@@ -150,6 +151,8 @@ public:
         }
         Row r;
         r.group = c.group, r.name = c.name, r.note = c.note;
+        if (c.note_lists)
+            r.note += first.light_lists ? "tile light lists" : "no light lists";
         r.width = c.g->width, r.height = c.g->height;
         r.pixels = first.pixels_covered;
         r.lights = static_cast<int>(c.inputs.lights.size());
@@ -387,7 +390,7 @@ void kernel_cases(Bench& b, bool quick)
             in.light_cutoff = cutoff;
             KernelCase c{"cutoff", "1080p 64 lights cutoff " + fmt(cutoff, "%g"), &g1080, in};
             c.error_step = 13;
-            c.light_lists = cutoff > 0 ? 1 : 0;
+            c.note_lists = true; // light lists in automatic mode, as a render would have them
             b.kernel(c);
         }
     }

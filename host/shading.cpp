@@ -561,8 +561,7 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         lights[i].attenuation[3] = ranges[i];
         finite_range = finite_range || (lights[i].position[3] != 0 && std::isfinite(ranges[i]));
     }
-    const bool lists = light_lists_mode_ >= 0 ? light_lists_mode_ == 1 : finite_range && lights.size() > 1;
-    stats.light_lists = lists;
+    bool lists = light_lists_mode_ >= 0 ? light_lists_mode_ == 1 : finite_range && lights.size() > 1;
 
     // The coverage index: the rasterizer's, or one pass over the material plane.
     CoverageIndex own;
@@ -609,8 +608,21 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     stats.scan_ms = elapsed_ms(start);
     tile_offsets_.assign(1, 0);
     tile_lights_.clear();
-    if (lists)
+    if (lists) {
         build_light_lists(lights, lo, hi, frame.tiles_x, tiles_y, threads, tile_offsets_, tile_lights_);
+        // Lists that cull almost nothing (ranges that reach most of the frame, as a tiny
+        // light_cutoff gives) only add the kernel's per-light tests and the indirection:
+        // in automatic mode, shade without them (the per-lane range test stays exact).
+        size_t covered_tiles = 0;
+        for (size_t t = 0; t < tiles; ++t)
+            covered_tiles += lo[3 * t] <= hi[3 * t];
+        if (light_lists_mode_ < 0 && tile_lights_.size() * 10 >= covered_tiles * lights.size() * 9) {
+            lists = false;
+            tile_offsets_.assign(1, 0);
+            tile_lights_.clear();
+        }
+    }
+    stats.light_lists = lists;
     stats.light_pairs = tile_lights_.size();
     if (tile_lights_.empty())
         tile_lights_.push_back(0); // OpenCL buffers may not be empty

@@ -193,6 +193,34 @@ TEST(KernelVariants, LightListsGiveTheSameImageWhenRangesBoundTheLights)
     EXPECT_LT(e.max_abs, 1e-5);
 }
 
+// Automatic mode keeps tile lists only where they cull: lights whose ranges reach every
+// covered tile (as a tiny light_cutoff gives) are shaded without lists, short ranges with
+// them, and either way the image is that of the lists forced on.
+TEST(KernelVariants, AutomaticLightListsOnlyWhereTheyCull)
+{
+    const GBuffer g = surface(2);
+    for (float range : {100.0f, 0.5f}) {
+        SCOPED_TRACE(testing::Message() << "range " << range);
+        ShadingInputs in = all_terms();
+        in.lights.resize(1); // the point light
+        for (int k = 0; k < 6; ++k) {
+            ClsLight l = in.lights[0];
+            set4(l.position, -1.5f + 0.6f * k, 0.3f * (k % 3) - 0.3f, -2.6f, 1);
+            l.attenuation[3] = range;
+            in.lights.push_back(l);
+        }
+        in.lights[0].attenuation[3] = range;
+        in.frame.light_count = static_cast<uint32_t>(in.lights.size());
+        PixelShader shader(test::runtime());
+        Image automatic;
+        const ShadeStats stats = shader.shade(g, in, automatic);
+        EXPECT_EQ(stats.light_lists, range < 1.0f) << stats.light_pairs << " pairs";
+        EXPECT_EQ(stats.variant.find("CLS_LIGHT_LISTS") != std::string::npos, range < 1.0f) << stats.variant;
+        Shaded forced = shade(g, in, true, 1), automatic_float = shade(g, in, true, -1);
+        expect_same(g, forced, automatic_float, kVariantTolerance, "automatic vs forced lists");
+    }
+}
+
 TEST(KernelVariants, Rgba8IsTheRoundedClampedFloatColour)
 {
     // The RGBA8 path packs with float operations instead of convert_uint_sat_rte (which
