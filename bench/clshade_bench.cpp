@@ -944,7 +944,7 @@ void write_outputs(const std::vector<Row>& rows, const std::string& dir, const s
           "set title 'clshade shading kernels at 1920x1080: run time against error (" << device << ")'\n"
           "set xlabel 'kernel time, median of warm runs (ms, log)'\n"
           "set ylabel 'RMSE against the double reference (log)'\n"
-          "set logscale xy\nset grid\nset key top right box opaque\n"
+          "set logscale xy\nset grid\nset bmargin 7\nset key outside below center horizontal box\n"
           "plot '" << dir << "/one_light_points.dat' using 1:2 with points pt 7 ps 1.3 lc 1 title '1 light: variants', \\\n"
           "     '" << dir << "/one_light_front.dat' using 1:2 with linespoints lw 2 pt 6 ps 2.2 lc 1 title '1 light: Pareto front', \\\n"
           "     '" << dir << "/one_light_front.dat' using 1:2:3 with labels offset 1,-1 left font ',8' notitle, \\\n"
