@@ -187,15 +187,31 @@ public:
         shader_.set_chunk_pixels(16);
         shader_.set_skip_terms(true);
         rows_.push_back(r);
-        print_row(rows_.back());
+        progress(rows_.back());
         return rows_.back();
     }
 
     Row& add(Row r)
     {
         rows_.push_back(std::move(r));
-        print_row(rows_.back());
+        progress(rows_.back());
         return rows_.back();
+    }
+
+    // The table, once every row and its note are final.
+    void print_table() const
+    {
+        print_header();
+        for (const Row& r : rows_)
+            print_row(r);
+    }
+
+private:
+    // One line on stderr as each row is measured (the table comes at the end).
+    static void progress(const Row& r)
+    {
+        std::fprintf(stderr, "clshade-bench: %s, %s: %s ms\n", r.group.c_str(), r.name.c_str(),
+                     fmt(r.time.median, "%.3f").c_str());
     }
 
     static void print_header()
@@ -215,10 +231,8 @@ public:
                     fmt(r.cpu_ratio, "%.2f").c_str(),
                     fmt(r.host_ms, "%.2f").c_str(), fmt(r.max_abs, "%.2e").c_str(),
                     fmt(r.rmse, "%.2e").c_str(), r.note.c_str());
-        std::fflush(stdout);
     }
 
-private:
     int runs_;
     std::string only_;
     Row skipped_;
@@ -301,9 +315,11 @@ void kernel_cases(Bench& b, bool quick)
             KernelCase full{"skip", std::string(name) + ": full kernel", &g, make_inputs(s)};
             full.skip_terms = false;
             full.error_step = 0;
-            const double full_ms = b.kernel(full).time.median;
+            const Row f = b.kernel(full);
             Row& r = b.kernel({"skip", std::string(name) + ": skipped", &g, make_inputs(s)});
-            r.note = "x" + fmt(r.time.median / full_ms, "%.2f") + " of the full kernel on this scene";
+            // CPU time first: on a shared machine the steadier of the two.
+            r.note = "x" + fmt(r.cpu_ms / f.cpu_ms, "%.2f") + " of the full kernel on this scene (CPU time; median x" +
+                     fmt(r.time.median / f.time.median, "%.2f") + ")";
         };
         LightSetup s = all;
         s.emissive = false;
@@ -999,7 +1015,6 @@ int run(int argc, char** argv)
     Bench b(runs, only);
     std::printf("clshade-bench: %s; OpenCL device %s; %d warm runs per row\n", machine_description().c_str(),
                 b.runtime().device().name.c_str(), runs);
-    Bench::print_header();
     kernel_cases(b, quick);
     if (b.wanted("render"))
         render_cases(b, runs);
@@ -1010,6 +1025,7 @@ int run(int argc, char** argv)
     const std::string self = std::filesystem::canonical("/proc/self/exe").string();
     if (b.wanted("cold") || b.wanted("memory"))
         process_cases(b, self);
+    b.print_table();
     write_outputs(b.rows(), out, b.runtime().device().name, command);
     std::printf("wrote %s/bench.json, bench.csv, pareto.png\n", out.c_str());
     return 0;
