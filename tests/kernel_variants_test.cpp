@@ -212,12 +212,12 @@ TEST(KernelVariants, AutomaticLightListsOnlyWhereTheyCull)
         in.lights[0].attenuation[3] = range;
         in.frame.light_count = static_cast<uint32_t>(in.lights.size());
         PixelShader shader(test::runtime());
-        Image automatic;
-        const ShadeStats stats = shader.shade(g, in, automatic);
+        Image image;
+        const ShadeStats stats = shader.shade(g, in, image);
         EXPECT_EQ(stats.light_lists, range < 1.0f) << stats.light_pairs << " pairs";
         EXPECT_EQ(stats.variant.find("CLS_LIGHT_LISTS") != std::string::npos, range < 1.0f) << stats.variant;
-        Shaded forced = shade(g, in, true, 1), automatic_float = shade(g, in, true, -1);
-        expect_same(g, forced, automatic_float, kVariantTolerance, "automatic vs forced lists");
+        Shaded forced = shade(g, in, true, 1), automatic = shade(g, in, true, -1);
+        expect_same(g, forced, automatic, kVariantTolerance, "automatic vs forced lists");
     }
 }
 
