@@ -3,12 +3,7 @@
  * float planes with CLS_OUTPUT_FLOAT), doing no lighting. Its time is the memory-bound
  * floor the shading kernel is measured against. CLS_CHUNK: pixels per work-item, as in
  * shade_pixels.cl. */
-/* PoCL's Clang warns (-Wpsabi) wherever a 16-float vector is passed to a function on an
- * x86 CPU without AVX-512, before those calls are inlined; a kernel compiled whole has no
- * such ABI boundary. Silenced, so that building a kernel prints nothing. */
-#ifdef __clang__
-#pragma clang diagnostic ignored "-Wpsabi"
-#endif
+#include "diagnostics.h"
 #ifndef CLS_CHUNK
 #define CLS_CHUNK 16
 #endif

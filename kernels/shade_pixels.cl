@@ -41,12 +41,7 @@
  *                         (the double mode's check against the host reference)
  *   CLS_NO_PREFETCH       no software prefetch of the chunks ahead (Clang on x86-64 only)
  */
-/* PoCL's Clang warns (-Wpsabi) wherever a 16-float vector is passed to a function on an
- * x86 CPU without AVX-512, before those calls are inlined; a kernel compiled whole has no
- * such ABI boundary. Silenced, so that building a kernel prints nothing. */
-#ifdef __clang__
-#pragma clang diagnostic ignored "-Wpsabi"
-#endif
+#include "diagnostics.h"
 #ifdef CLS_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #define CLS_REAL double8

@@ -26,12 +26,7 @@
  * CLS_POWER_NAIVE, CLS_NO_SPECULAR, CLS_NO_ATTENUATION, CLS_NO_RANGE; the others do not
  * concern this file), and CLS_OUTPUT_FLOAT for interpolate_colours.
  */
-/* PoCL's Clang warns (-Wpsabi) wherever a 16-float vector is passed to a function on an
- * x86 CPU without AVX-512, before those calls are inlined; a kernel compiled whole has no
- * such ABI boundary. Silenced, so that building a kernel prints nothing. */
-#ifdef __clang__
-#pragma clang diagnostic ignored "-Wpsabi"
-#endif
+#include "diagnostics.h"
 #ifdef CLS_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #define CLS_REAL double8
