@@ -157,6 +157,14 @@ void check_obj(const std::string& text, const std::string& name)
         tokens_of(text_line, t);
         if (t.empty())
             return true;
+        // OpenMesh trims only " \t\r\n" and then skips a line that still starts with white
+        // space, so a '\v' or '\f' there would hide a "v" or "f" line from it but not from
+        // this count, and shift every index after it.
+        const size_t first = text_line.find_first_not_of(" \t\r\n");
+        if (text_line[first] == '\v' || text_line[first] == '\f')
+            throw input_error(name, ": line ", line, ": starts with a ",
+                              text_line[first] == '\v' ? "vertical tab" : "form feed",
+                              ", expected a keyword (OpenMesh would skip the line)");
         auto where = [&] { return name + ": line " + std::to_string(line) + ": " + std::string(t[0]); };
         const int kind = t[0] == "v" ? 0 : t[0] == "vt" ? 1 : t[0] == "vn" ? 2 : -1;
         if (kind >= 0) {

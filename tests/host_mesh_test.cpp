@@ -186,6 +186,7 @@ TEST(MeshLoader, RefusesEachDefectNamingFileFieldAndValue)
         {"bad/normal_index_out_of_range.obj",
          {"normal_index_out_of_range.obj: line 5: f: normal index 2 is out of range, expected 1 to 1"}},
         {"bad/zero_index.obj", {"zero_index.obj: line 4: f: ", "vertex index \"0\""}},
+        {"bad/vertical_tab_line.obj", {"vertical_tab_line.obj: line 3: starts with a vertical tab"}},
         {"bad/index_out_of_range.off",
          {"index_out_of_range.off: line 6: face 0: vertex index \"3\" is out of range, expected 0 to 2"}},
         {"bad/inf_vertex.off", {"inf_vertex.off: line 4: vertex 1: \"inf\" is not finite"}},
