@@ -114,8 +114,10 @@ std::string quoted(std::string_view token)
     return "\"" + s + (token.size() > 40 ? "...\"" : "\"");
 }
 
-// A coordinate as OpenMesh stores it (float): throws unless the whole token is a number
-// that is finite in float. where() names the place (built only for the message).
+// A coordinate as OpenMesh stores it (float): throws unless the whole token is a decimal
+// number that is finite in float. where() names the place (built only for the message).
+// Decimal only: strtod also reads hexadecimal ("0x1p3"), but OpenMesh's readers use
+// operator>>, which stops at the 'x', so it would drop or misread the vertex.
 template <typename Where>
 double checked_coordinate(std::string_view token, Where where)
 {
@@ -125,6 +127,9 @@ double checked_coordinate(std::string_view token, Where where)
         throw input_error(where(), ": ", quoted(token), " is not a number, expected a finite number");
     if (!std::isfinite(value) || std::fabs(value) > FLT_MAX)
         throw input_error(where(), ": ", quoted(token), " is not finite (as a float), expected a finite number");
+    if (token.find_first_not_of("0123456789+-.eE") != std::string_view::npos)
+        throw input_error(where(), ": ", quoted(token), " is not a decimal number, expected digits, sign, "
+                          "point and exponent only");
     return value;
 }
 
@@ -176,6 +181,9 @@ void check_obj(const std::string& text, const std::string& name)
                 checked_coordinate(t[k], where);
             ++count[kind];
         } else if (t[0] == "f") {
+            // OpenMesh reads every token of a face line, '#' included: "f 1 2 3 # 4" has four
+            // vertices for it, and "#/2" gives vertex -1. So no comment is cut off here.
+            tokens_of(text_line, t, false);
             if (t.size() < 4)
                 throw input_error(where(), ": ", t.size() - 1, " vertices, expected 3 or more");
             for (size_t k = 1; k < t.size(); ++k) {
@@ -193,7 +201,10 @@ void check_obj(const std::string& text, const std::string& name)
                     index = std::strtoll(field.data(), &end, 10);
                     if (field.empty() || end != field.data() + field.size() || index == 0)
                         throw input_error(where(), ": ", quoted(t[k]), ": ", kind_name[part], " index ",
-                                          quoted(field), ", expected a whole number other than 0");
+                                          quoted(field), ", expected a whole number other than 0",
+                                          field.find('#') != std::string_view::npos
+                                              ? " (a face line cannot hold a comment)"
+                                              : "");
                     if (index < 0 && count[part] + index < 0)
                         throw input_error(where(), ": ", kind_name[part], " index ", index,
                                           " is out of range, expected -1 to -", count[part], " (",

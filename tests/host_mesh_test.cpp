@@ -186,6 +186,8 @@ TEST(MeshLoader, RefusesEachDefectNamingFileFieldAndValue)
         {"bad/normal_index_out_of_range.obj",
          {"normal_index_out_of_range.obj: line 5: f: normal index 2 is out of range, expected 1 to 1"}},
         {"bad/zero_index.obj", {"zero_index.obj: line 4: f: ", "vertex index \"0\""}},
+        {"bad/comment_in_face_line.obj",
+         {"comment_in_face_line.obj: line 4: f: \"#\": vertex index \"#\"", "cannot hold a comment"}},
         {"bad/vertical_tab_line.obj", {"vertical_tab_line.obj: line 3: starts with a vertical tab"}},
         {"bad/index_out_of_range.off",
          {"index_out_of_range.off: line 6: face 0: vertex index \"3\" is out of range, expected 0 to 2"}},
@@ -216,6 +218,10 @@ TEST(MeshLoader, ChecksFloatRangeAndAllowsForwardReferences)
     auto dir = temp_dir();
     std::string message = load_error(test::write_file(dir / "big.obj", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
     EXPECT_NE(message.find("big.obj: line 1: v: \"1e39\" is not finite (as a float)"), std::string::npos)
+        << message;
+    // OpenMesh reads numbers with operator>>, which stops at a hexadecimal number's 'x'.
+    message = load_error(test::write_file(dir / "hex.obj", "v 0x1p0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    EXPECT_NE(message.find("hex.obj: line 1: v: \"0x1p0\" is not a decimal number"), std::string::npos)
         << message;
     Mesh m = load_mesh(test::write_file(dir / "forward.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"));
     EXPECT_EQ(m.triangle_count(), 1u);
