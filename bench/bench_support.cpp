@@ -189,29 +189,7 @@ Mesh make_dense_sphere(size_t triangles)
 {
     // rings x segments quads, two triangles each (one at each pole).
     const int rings = static_cast<int>(std::sqrt(triangles / 4.0));
-    const int segments = 2 * rings;
-    Mesh m;
-    for (int i = 0; i <= rings; ++i) {
-        const double theta = kPi * i / rings;
-        for (int j = 0; j <= segments; ++j) {
-            const double phi = 2 * kPi * j / segments;
-            const glm::dvec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
-                               -std::sin(theta) * std::sin(phi));
-            m.positions.emplace_back(n);
-            m.normals.emplace_back(n);
-            m.uvs.emplace_back(static_cast<float>(j) / segments, 1.0f - static_cast<float>(i) / rings);
-        }
-    }
-    auto at = [&](int i, int j) { return static_cast<uint32_t>(i * (segments + 1) + j); };
-    for (int i = 0; i < rings; ++i)
-        for (int j = 0; j < segments; ++j) {
-            if (i != 0)
-                m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i, j + 1)});
-            if (i != rings - 1)
-                m.indices.insert(m.indices.end(), {at(i, j + 1), at(i + 1, j), at(i + 1, j + 1)});
-        }
-    m.has_normals = m.has_uvs = true;
-    return m;
+    return make_uv_sphere(rings, 2 * rings);
 }
 
 Timing summarise(std::vector<double> samples)
@@ -256,33 +234,6 @@ std::string make_temp_dir(const std::string& prefix)
     if (mkdtemp(pattern.data()) == nullptr)
         throw input_error("cannot create a temporary folder like ", pattern);
     return pattern;
-}
-
-std::filesystem::path write_uv_sphere(int rings, int segments, const std::filesystem::path& file)
-{
-    const double pi = 3.14159265358979323846;
-    std::ofstream out(file);
-    out.precision(9);
-    for (int i = 0; i <= rings; ++i)
-        for (int j = 0; j <= segments; ++j) {
-            const double theta = pi * i / rings, phi = 2 * pi * j / segments;
-            const double x = std::sin(theta) * std::cos(phi), y = std::cos(theta),
-                         z = -std::sin(theta) * std::sin(phi);
-            out << "v " << x << ' ' << y << ' ' << z << "\nvn " << x << ' ' << y << ' ' << z << '\n';
-        }
-    auto at = [&](int i, int j) { return i * (segments + 1) + j + 1; };
-    for (int i = 0; i < rings; ++i)
-        for (int j = 0; j < segments; ++j) {
-            if (i != 0)
-                out << "f " << at(i, j) << "//" << at(i, j) << ' ' << at(i + 1, j) << "//" << at(i + 1, j)
-                    << ' ' << at(i, j + 1) << "//" << at(i, j + 1) << '\n';
-            if (i != rings - 1)
-                out << "f " << at(i, j + 1) << "//" << at(i, j + 1) << ' ' << at(i + 1, j) << "//"
-                    << at(i + 1, j) << ' ' << at(i + 1, j + 1) << "//" << at(i + 1, j + 1) << '\n';
-        }
-    if (!out)
-        throw input_error(file.string(), ": cannot write the sphere mesh");
-    return file;
 }
 
 Scene vertex_sweep_scene(const std::filesystem::path& mesh, int width, int height)

@@ -87,10 +87,6 @@ std::string make_temp_dir(const std::string& prefix);
 
 // ---- per-vertex against per-pixel (clshade-bench's vertex rows, clshade-bench-vertex) ----
 
-// Writes a UV sphere of unit radius with exact normals (as tests/test_support.h
-// make_sphere) as an OBJ file: `rings` x `segments` quads, triangles at the poles.
-std::filesystem::path write_uv_sphere(int rings, int segments, const std::filesystem::path& file);
-
 // The tessellation sweep's scene: the sphere seen from z = 3, a white point light close to
 // its front (a highlight that per-vertex lighting misses at coarse tessellations).
 Scene vertex_sweep_scene(const std::filesystem::path& mesh, int width, int height);

@@ -601,7 +601,7 @@ void vertex_cases(Bench& b, int runs, bool quick)
     Renderer renderer;
     for (int rings = 8; rings <= (quick ? 32 : 128); rings *= 4) {
         const std::string name = "sphere " + std::to_string(rings) + "x" + std::to_string(2 * rings);
-        const auto mesh = write_uv_sphere(rings, 2 * rings, std::filesystem::path(dir) / (name + ".obj"));
+        const auto mesh = write_obj(make_uv_sphere(rings, 2 * rings), std::filesystem::path(dir) / (name + ".obj"));
         const PathComparison c =
             compare_pixel_and_vertex(renderer, vertex_sweep_scene(mesh, 1024, 1024), name, runs, false);
         for (int vertex = 0; vertex < 2; ++vertex) {

@@ -89,8 +89,8 @@ int run(int argc, char** argv)
 
     std::vector<bench::PathComparison> sweep;
     for (int rings = 8; rings <= max_rings; rings *= 2) {
-        const auto mesh = bench::write_uv_sphere(rings, 2 * rings,
-                                       std::filesystem::path(out_dir) / ("sphere_" + std::to_string(rings) + ".obj"));
+        const auto mesh = write_obj(make_uv_sphere(rings, 2 * rings),
+                                    std::filesystem::path(out_dir) / ("sphere_" + std::to_string(rings) + ".obj"));
         const std::string name = "sphere " + std::to_string(rings) + "x" + std::to_string(2 * rings);
         sweep.push_back(bench::compare_pixel_and_vertex(renderer, bench::vertex_sweep_scene(mesh, width, height), name,
                                                         runs, false));

@@ -36,6 +36,16 @@ Mesh load_mesh(const std::filesystem::path& file, size_t max_bytes = SIZE_MAX);
 // have zero area).
 void compute_vertex_normals(Mesh& mesh);
 
+// Meshes made in code, for the tests and the benchmark. A UV sphere of `radius` centred at
+// the origin: `rings` x `segments` quads split into two counter-clockwise triangles each
+// (one at each pole), (rings + 1) x (segments + 1) vertices (the seam doubled), exact unit
+// normals, (u, v) = (longitude, latitude) in [0, 1].
+Mesh make_uv_sphere(int rings, int segments, float radius = 1.0f);
+
+// Writes `mesh` as an OBJ file (v, vt, vn and v/vt/vn faces, 9 significant digits, so that
+// load_mesh reads back the same floats); throws InputError naming the file when it cannot.
+std::filesystem::path write_obj(const Mesh& mesh, const std::filesystem::path& file);
+
 // Checks the invariants load_mesh guarantees (finite values, indices in range, at least
 // one triangle) and throws InputError naming `what` otherwise. For meshes built in code.
 void validate_mesh(const Mesh& mesh, const std::string& what);

@@ -50,7 +50,7 @@ BatchDir make_batch(const json& scene, const json& jobs, const json& set = json:
 {
     BatchDir b;
     b.dir = test::temp_dir();
-    test::write_obj(test::make_sphere(16, 32), b.dir / "sphere.obj");
+    write_obj(make_uv_sphere(16, 32), b.dir / "sphere.obj");
     test::write_file(b.dir / "base.json", scene.dump(2));
     json file = {{"scene", "base.json"}, {"jobs", jobs}};
     if (!set.empty())
@@ -342,7 +342,7 @@ TEST(BatchCli, JobsFromStdinAndInlineScene)
 {
     BatchDir b;
     b.dir = test::temp_dir();
-    test::write_obj(test::make_sphere(8, 16), b.dir / "sphere.obj");
+    write_obj(make_uv_sphere(8, 16), b.dir / "sphere.obj");
     json file = {{"scene", base_scene("sphere.obj")}, {"set", {{"image.width", 48}, {"image.height", 32}}}};
     b.jobs = test::write_file(b.dir / "jobs.json", file.dump());
     b.out = b.dir / "out";

@@ -16,7 +16,7 @@ namespace {
 // A coarse sphere (so that Gouraud visibly differs) lit by a point light near it.
 std::filesystem::path write_scene(const std::filesystem::path& dir, const std::string& shading = "")
 {
-    const auto mesh = write_obj(make_sphere(10, 20), dir / "sphere.obj");
+    const auto mesh = write_obj(make_uv_sphere(10, 20), dir / "sphere.obj");
     return write_file(dir / "scene.json", R"({
   "image": {"width": 160, "height": 120, "background": [0, 0, 0, 1]},
   "camera": {"eye": [0, 0, 3], "target": [0, 0, 0], "up": [0, 1, 0], "fovy_deg": 45, "near": 0.1, "far": 10},

@@ -74,14 +74,14 @@ const char* const kScene = R"({
               {"mesh": "sphere.obj", "material": "blue", "transform": {"translate": [1.1, 0, -1], "scale": 0.5}}]
 })";
 
-constexpr size_t kSphereTriangles = 2 * 16 * 32 - 2 * 32; // make_sphere(16, 32)
+constexpr size_t kSphereTriangles = 2 * 16 * 32 - 2 * 32; // make_uv_sphere(16, 32)
 
 // A work folder holding sphere.obj and scene.json (kScene, or `scene`).
 fs::path work_folder(const std::string& scene = kScene)
 {
     const fs::path work = test::temp_dir() / "work";
     fs::create_directories(work);
-    test::write_obj(test::make_sphere(16, 32), work / "sphere.obj");
+    write_obj(make_uv_sphere(16, 32), work / "sphere.obj");
     test::write_file(work / "scene.json", scene);
     return work;
 }

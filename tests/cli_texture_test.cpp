@@ -34,7 +34,7 @@ void write_png(const fs::path& file, int w, int h, int channels, const std::vect
 fs::path make_dir()
 {
     const fs::path dir = test::temp_dir();
-    test::write_obj(test::make_quad(-1, -1, 1, 1, 4), dir / "quad.obj");
+    write_obj(test::make_quad(-1, -1, 1, 1, 4), dir / "quad.obj");
     test::write_file(dir / "plain.obj", "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n");
     std::vector<uint8_t> rgb;
     for (int i = 0; i < 64; ++i)

@@ -194,7 +194,7 @@ TEST(FuzzRegression, OffCountsAndBinaryFacesBeyondTheFileAreRefused)
 
 TEST(FuzzRegression, MeshesEstimatedAboveTheMemoryLimitAreRefused)
 {
-    const fs::path file = test::write_obj(test::make_sphere(16, 32), test::temp_dir() / "sphere.obj");
+    const fs::path file = write_obj(make_uv_sphere(16, 32), test::temp_dir() / "sphere.obj");
     const MeshFileClaim claim = inspect_mesh_header(file);
     EXPECT_FALSE(claim.counted);
     EXPECT_EQ(claim.estimated_bytes, claim.file_bytes * kMeshBytesPerFileByte);

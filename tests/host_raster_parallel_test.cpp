@@ -34,7 +34,7 @@ void append(RasterMesh& out, const Mesh& m, const glm::dmat4& model, uint32_t ma
 RasterMesh scene()
 {
     RasterMesh mesh;
-    const Mesh sphere = test::make_sphere(48, 96);
+    const Mesh sphere = make_uv_sphere(48, 96);
     append(mesh, sphere, glm::translate(glm::dmat4(1), glm::dvec3(0, 0, -4)), 0);
     append(mesh, sphere, glm::scale(glm::translate(glm::dmat4(1), glm::dvec3(0.8, 0.3, -4.5)), glm::dvec3(0.7)), 1);
     append(mesh, sphere, glm::scale(glm::translate(glm::dmat4(1), glm::dvec3(-1.2, -0.5, -3.5)), glm::dvec3(0.5)), 2,

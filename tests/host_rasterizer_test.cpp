@@ -223,7 +223,7 @@ bool ray_hits_sphere(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3&
 // equator lie exactly on pixel centres.
 TEST(FillRule, ClosedSphereHasNoHolesAndNoOverlaps)
 {
-    const Mesh sphere = test::make_sphere(12, 24, 1.0f);
+    const Mesh sphere = make_uv_sphere(12, 24, 1.0f);
     const double r_in = inscribed_radius(sphere);
     ASSERT_GT(r_in, 0.97);
     struct Case {
@@ -497,7 +497,7 @@ TEST(Culling, BackFacesAreCulledOnlyWhenAsked)
 TEST(Rasterizer, ResultDoesNotDependOnTheThreadCount)
 {
     Perspective cam{150, 100};
-    const RasterMesh mesh = place(test::make_sphere(20, 40), glm::translate(glm::dmat4(1), glm::dvec3(0, 0, -2.5)));
+    const RasterMesh mesh = place(make_uv_sphere(20, 40), glm::translate(glm::dmat4(1), glm::dvec3(0, 0, -2.5)));
     GBuffer one = raster(mesh, cam.matrix(), cam.w, cam.h, 1);
     GBuffer two = raster(mesh, cam.matrix(), cam.w, cam.h, 2);
     GBuffer three = raster(mesh, cam.matrix(), cam.w, cam.h, 3);

@@ -551,7 +551,7 @@ TEST(TextureUvs, PlanarMapsTheBoundingBoxToTheUnitSquare)
 
 TEST(TextureUvs, SphericalFollowsTheDirectionAndCrossesTheSeam)
 {
-    Mesh sphere = test::make_sphere(16, 32);
+    Mesh sphere = make_uv_sphere(16, 32);
     Mesh m = generate_uvs(sphere, UvMapping::Spherical);
     const double pi = 3.14159265358979323846;
     for (size_t i = 0; i < sphere.positions.size(); ++i) {

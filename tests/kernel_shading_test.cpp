@@ -457,7 +457,7 @@ TEST(CoverageIndex, RasterizerIndexShadesLikeTheMaterialPlane)
 TEST(ShadingSpace, ViewAndWorldSpaceAgreeToFloatRounding)
 {
     const auto dir = test::temp_dir();
-    const auto mesh = test::write_obj(test::make_sphere(24, 48), dir / "sphere.obj");
+    const auto mesh = write_obj(make_uv_sphere(24, 48), dir / "sphere.obj");
     Scene scene;
     scene.image.width = 160;
     scene.image.height = 120;

@@ -227,8 +227,8 @@ uint8_t channel(const Image& image, int x, int y, int c)
 TEST(TextureMask, HolesShowTheQuadBehindAndKeptPartsTheFrontOne)
 {
     const auto dir = test::temp_dir();
-    test::write_obj(test::make_quad(-1, -1, 1, 1), dir / "front.obj");
-    test::write_obj(test::make_quad(-3, -3, 3, 3), dir / "back.obj");
+    write_obj(test::make_quad(-1, -1, 1, 1), dir / "front.obj");
+    write_obj(test::make_quad(-3, -3, 3, 3), dir / "back.obj");
     // Vertical stripes, 4 texels: black (kept), white (discarded), black, white.
     write_image_file(dir / "stripes.png", 4, 1, 1, std::vector<uint8_t>{0, 255, 0, 255});
     // The front material is lit and textured by its own stripes to show it is shaded.

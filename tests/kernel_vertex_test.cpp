@@ -65,7 +65,7 @@ class VertexKernel : public ::testing::TestWithParam<VertexCase> {};
 TEST_P(VertexKernel, MatchesTheDoubleReferenceOnEveryVertex)
 {
     const VertexCase& c = GetParam();
-    const Mesh sphere = test::make_sphere(48, 96, 0.8f);
+    const Mesh sphere = make_uv_sphere(48, 96, 0.8f);
     Scene scene;
     Light point;
     point.position = {1.5, 1.0, 2.0, 1};
@@ -144,9 +144,9 @@ INSTANTIATE_TEST_SUITE_P(
 // lighting, and no chunk overwrites its neighbour's vertices.
 TEST(VertexKernelObjects, PartialChunksKeepEachObjectsMatrixAndMaterial)
 {
-    const Mesh a = test::make_sphere(5, 7, 0.5f);  // (5 + 1) * (7 + 1) = 48 vertices
-    const Mesh b = test::make_sphere(4, 6, 1.0f);  // 35
-    const Mesh c = test::make_sphere(9, 13, 0.3f); // 140
+    const Mesh a = make_uv_sphere(5, 7, 0.5f);  // (5 + 1) * (7 + 1) = 48 vertices
+    const Mesh b = make_uv_sphere(4, 6, 1.0f);  // 35
+    const Mesh c = make_uv_sphere(9, 13, 0.3f); // 140
     Scene scene;
     Light l;
     l.position = {1, 2, 3, 1};
@@ -195,7 +195,7 @@ float peak_red(const Image& image, const RenderReport&, const Scene& scene)
 TEST(Gouraud, MissesTheHighlightOfALightCloseAboveAFlatQuad)
 {
     const auto dir = test::temp_dir();
-    const auto mesh = test::write_obj(test::make_quad(-1, -1, 1, 1, 1), dir / "quad.obj");
+    const auto mesh = write_obj(test::make_quad(-1, -1, 1, 1, 1), dir / "quad.obj");
     Scene scene = one_object_scene(mesh, 201, 201);
     Light light;
     light.position = {0, 0, 0.25, 1};
@@ -243,7 +243,7 @@ TEST(Gouraud, ConvergesToPerPixelAsTheSphereIsTessellated)
     const auto dir = test::temp_dir();
     std::vector<double> rmse;
     for (int rings : {6, 12, 24, 48, 96, 192}) {
-        const auto mesh = test::write_obj(test::make_sphere(rings, 2 * rings),
+        const auto mesh = write_obj(make_uv_sphere(rings, 2 * rings),
                                           dir / ("sphere" + std::to_string(rings) + ".obj"));
         Scene scene = one_object_scene(mesh, 256, 256);
         Light light;

@@ -1,4 +1,4 @@
-// Shared helpers for the tests: meshes made in code, scenes, the OpenCL runtime, files.
+// Shared helpers for the tests: meshes made in code (and host/mesh.h make_uv_sphere), scenes, the OpenCL runtime, files.
 #pragma once
 
 #include <filesystem>
@@ -10,16 +10,10 @@
 
 namespace clshade::test {
 
-// A UV sphere of radius r centred at the origin: `rings` x `segments` quads split into
-// triangles, with exact unit normals and (u, v) = (longitude, latitude) in [0, 1].
-Mesh make_sphere(int rings, int segments, float radius = 1.0f);
-
 // A quad of two triangles in the plane z = 0 spanning [x0, x1] x [y0, y1], normal +Z,
 // uv (0,0) at (x0, y0) and (1,1) at (x1, y1); tessellated into n x n cells.
 Mesh make_quad(float x0, float y0, float x1, float y1, int n = 1);
 
-// Writes a mesh as an OBJ file (v, vt, vn, f with v/vt/vn) and returns its path.
-std::filesystem::path write_obj(const Mesh& mesh, const std::filesystem::path& file);
 
 // A fresh empty folder under the system temp folder, named after the current test.
 std::filesystem::path temp_dir();
