@@ -159,9 +159,14 @@ void check_obj(const std::string& text, const std::string& name)
     std::vector<Forward> forward;
     std::vector<std::string_view> t;
     for_each_line(text, [&](size_t line, std::string_view text_line) {
-        tokens_of(text_line, t);
-        if (t.empty())
+        // Every token, '#' included: OpenMesh reads face lines whole ("f 1 2 3 # 4" has four
+        // vertices for it, and "#/2" gives vertex -1), so a comment is cut off below only
+        // from the other lines.
+        tokens_of(text_line, t, false);
+        if (t.empty() || t[0][0] == '#')
             return true;
+        if (t[0] != "f")
+            t.erase(std::find_if(t.begin(), t.end(), [](std::string_view s) { return s[0] == '#'; }), t.end());
         // OpenMesh trims only " \t\r\n" and then skips a line that still starts with white
         // space, so a '\v' or '\f' there would hide a "v" or "f" line from it but not from
         // this count, and shift every index after it.
@@ -181,9 +186,6 @@ void check_obj(const std::string& text, const std::string& name)
                 checked_coordinate(t[k], where);
             ++count[kind];
         } else if (t[0] == "f") {
-            // OpenMesh reads every token of a face line, '#' included: "f 1 2 3 # 4" has four
-            // vertices for it, and "#/2" gives vertex -1. So no comment is cut off here.
-            tokens_of(text_line, t, false);
             if (t.size() < 4)
                 throw input_error(where(), ": ", t.size() - 1, " vertices, expected 3 or more");
             for (size_t k = 1; k < t.size(); ++k) {
