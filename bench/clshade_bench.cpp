@@ -62,6 +62,7 @@ struct Row {
     double raster_ms = NAN; // rasterizer, wall, median (render rows)
     double max_abs = NAN, rmse = NAN;
     double peak_rss_mb = NAN;
+    int light_lists = -1; // kernel rows: whether the shader used tile light lists (1, 0)
     std::string variant, note;
 };
 
@@ -78,7 +79,9 @@ nlohmann::json to_json(const Row& r)
             {"cpu_ms", num(r.cpu_ms)}, {"copy_cpu_ms", num(r.copy_cpu_ms)}, {"cpu_ratio", num(r.cpu_ratio)}, {"mpixel_s", num(r.mpix_s)}, {"gb_s", num(r.gb_s)},
             {"host_ms", num(r.host_ms)}, {"shade_ms", num(r.shade_ms)},
             {"raster_ms", num(r.raster_ms)}, {"max_abs", num(r.max_abs)}, {"rmse", num(r.rmse)},
-            {"peak_rss_mb", num(r.peak_rss_mb)}, {"variant", r.variant}, {"note", r.note}};
+            {"peak_rss_mb", num(r.peak_rss_mb)},
+            {"light_lists", r.light_lists < 0 ? nlohmann::json() : nlohmann::json(r.light_lists == 1)},
+            {"variant", r.variant}, {"note", r.note}};
 }
 
 std::string fmt(double v, const char* f = "%.3g")
@@ -106,7 +109,6 @@ struct KernelCase {
     bool given_index = true;
     size_t error_step = 7; // compare every k-th covered pixel with the reference
     std::string note;
-    bool note_lists = false; // add whether the shader used tile light lists to the note
 };
 
 class Bench {
@@ -151,8 +153,7 @@ public:
         }
         Row r;
         r.group = c.group, r.name = c.name, r.note = c.note;
-        if (c.note_lists)
-            r.note += first.light_lists ? "tile light lists" : "no light lists";
+        r.light_lists = first.light_lists ? 1 : 0;
         r.width = c.g->width, r.height = c.g->height;
         r.pixels = first.pixels_covered;
         r.lights = static_cast<int>(c.inputs.lights.size());
@@ -221,8 +222,13 @@ private:
                     "copy_ms", "ratio", "r_min", "r_cpu", "host_ms", "max_abs", "rmse", "note");
     }
 
+    // With more than one light, the note says whether the kernel used tile light lists
+    // (forced in some rows, in others as the shader decided).
     static void print_row(const Row& r)
     {
+        std::string note = r.note;
+        if (r.lights > 1 && r.light_lists >= 0)
+            note += std::string(note.empty() ? "" : "; ") + (r.light_lists ? "tile light lists" : "no light lists");
         std::printf("%-9s %-40s %8zu %5d %-7s %-5s %9s %9s %6s %6s %8s %6s %6s %6s %7s %9s %9s  %s\n",
                     r.group.c_str(), r.name.c_str(), r.pixels, r.lights, r.precision.c_str(),
                     r.output.c_str(), fmt(r.time.median, "%.3f").c_str(), fmt(r.time.min, "%.3f").c_str(),
@@ -230,7 +236,7 @@ private:
                     fmt(r.copy_ms, "%.3f").c_str(), fmt(r.ratio, "%.2f").c_str(), fmt(r.ratio_min, "%.2f").c_str(),
                     fmt(r.cpu_ratio, "%.2f").c_str(),
                     fmt(r.host_ms, "%.2f").c_str(), fmt(r.max_abs, "%.2e").c_str(),
-                    fmt(r.rmse, "%.2e").c_str(), r.note.c_str());
+                    fmt(r.rmse, "%.2e").c_str(), note.c_str());
     }
 
     int runs_;
@@ -406,7 +412,7 @@ void kernel_cases(Bench& b, bool quick)
             in.light_cutoff = cutoff;
             KernelCase c{"cutoff", "1080p 64 lights cutoff " + fmt(cutoff, "%g"), &g1080, in};
             c.error_step = 13;
-            c.note_lists = true; // light lists in automatic mode, as a render would have them
+            // light lists in automatic mode (the default), as a render would have them
             b.kernel(c);
         }
     }
