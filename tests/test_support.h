@@ -1,4 +1,5 @@
-// Shared helpers for the tests: meshes made in code (and host/mesh.h make_uv_sphere), scenes, the OpenCL runtime, files.
+// Shared helpers for the tests: meshes made in code (spheres: host/mesh.h make_uv_sphere),
+// scenes, the OpenCL runtime, files.
 #pragma once
 
 #include <filesystem>
@@ -13,7 +14,6 @@ namespace clshade::test {
 // A quad of two triangles in the plane z = 0 spanning [x0, x1] x [y0, y1], normal +Z,
 // uv (0,0) at (x0, y0) and (1,1) at (x1, y1); tessellated into n x n cells.
 Mesh make_quad(float x0, float y0, float x1, float y1, int n = 1);
-
 
 // A fresh empty folder under the system temp folder, named after the current test.
 std::filesystem::path temp_dir();
