@@ -3,7 +3,7 @@
 
 # Helpers of clshade-bench (synthetic G-buffers and lights, timing, child processes).
 add_library(clshade_bench_support STATIC bench_support.cpp)
-target_link_libraries(clshade_bench_support PUBLIC clshade_core PRIVATE clshade_warnings)
+target_link_libraries(clshade_bench_support PUBLIC clshade_testing PRIVATE clshade_warnings)
 
 # The performance benchmark (issue 6): `clshade-bench --out bench/results`.
 add_executable(clshade-bench clshade_bench.cpp)
@@ -18,9 +18,9 @@ endif()
 # The accuracy benchmarks (issue 5): the stress suite at full size, and precision modes
 # against double at 1080p.
 add_executable(stress_bench stress_bench.cpp)
-target_link_libraries(stress_bench PRIVATE clshade_core clshade_warnings)
+target_link_libraries(stress_bench PRIVATE clshade_testing clshade_warnings)
 add_executable(precision_bench precision_bench.cpp)
-target_link_libraries(precision_bench PRIVATE clshade_core clshade_warnings)
+target_link_libraries(precision_bench PRIVATE clshade_testing clshade_warnings)
 
 # Per-vertex against per-pixel shading (issue 3): the tessellation sweep and the mesh rows,
 # `clshade-bench-vertex OUTDIR [--scene SCENE.json]...`.

@@ -11,8 +11,8 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "host/errors.h"
-#include "host/reference.h"
+#include "host/common/errors.h"
+#include "host/reference/reference.h"
 
 namespace clshade::bench {
 namespace {

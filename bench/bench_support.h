@@ -10,12 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "host/gbuffer.h"
-#include "host/image.h"
-#include "host/mesh.h"
-#include "host/renderer.h"
-#include "host/scene.h"
-#include "host/shading.h"
+#include "host/gbuffer/gbuffer.h"
+#include "host/image/image.h"
+#include "host/mesh/mesh.h"
+#include "host/testing/shapes.h"
+#include "host/render/renderer.h"
+#include "host/scene/scene.h"
+#include "host/shade/pixel_shader.h"
 
 namespace clshade::bench {
 

@@ -27,20 +27,15 @@
 #include <time.h>
 
 #include "bench/bench_support.h"
-#include "host/errors.h"
-#include "host/rasterizer.h"
-#include "host/renderer.h"
-#include "host/scene.h"
-#include "host/shading.h"
+#include "host/common/timing.h"
+#include "host/common/errors.h"
+#include "host/raster/rasterizer.h"
+#include "host/render/renderer.h"
+#include "host/scene/scene.h"
+#include "host/shade/pixel_shader.h"
 
 namespace clshade::bench {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t)
-{
-    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 // One line of the table.
 struct Row {

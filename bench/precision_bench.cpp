@@ -2,7 +2,7 @@
 //
 //   precision_bench OUT_DIR [--runs N] [--size WxH] [--shininess S] [--experiments] [--option OPTS]...
 //
-// The scene: an analytic sphere covering every pixel (host/stress.h make_sphere_gbuffer)
+// The scene: an analytic sphere covering every pixel (host/testing/stress.h make_sphere_gbuffer)
 // lit by one point light placed so that the highlight's centre is in the frame, at
 // shininess 8, 128, 2048 and 10000. For each precision mode (precise, fast, double) and
 // each power formula (stable, naive): the shading kernel's device time (median and min of
@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "host/errors.h"
-#include "host/stress.h"
+#include "host/common/errors.h"
+#include "host/testing/stress.h"
 
 using namespace clshade;
 

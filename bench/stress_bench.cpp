@@ -1,4 +1,4 @@
-// The stress suite at full size: every edge case of host/stress.h, shaded by the kernel in
+// The stress suite at full size: every edge case of host/testing/stress.h, shaded by the kernel in
 // each precision mode and measured against the double-precision host reference.
 //
 //   stress_bench [--seed S] [--samples N] [--random-samples M] [--precision precise|fast|double|all]
@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "host/errors.h"
-#include "host/stress.h"
+#include "host/common/errors.h"
+#include "host/testing/stress.h"
 
 using namespace clshade;
 

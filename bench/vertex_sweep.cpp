@@ -23,9 +23,9 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/bench_support.h"
-#include "host/errors.h"
-#include "host/renderer.h"
-#include "host/scene.h"
+#include "host/common/errors.h"
+#include "host/render/renderer.h"
+#include "host/scene/scene.h"
 
 namespace clshade {
 namespace {

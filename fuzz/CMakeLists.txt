@@ -14,7 +14,7 @@ target_link_options(clshade_warnings INTERFACE -fsanitize=address,undefined)
 
 function(clshade_fuzzer name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE clshade_core clshade_warnings)
+  target_link_libraries(${name} PRIVATE clshade_testing clshade_warnings)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(${name} PRIVATE ${ARGN})
 endfunction()

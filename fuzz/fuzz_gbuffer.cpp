@@ -3,8 +3,8 @@
 #include <cstdint>
 
 #include "fuzz/fuzz_support.h"
-#include "host/errors.h"
-#include "host/gbuffer.h"
+#include "host/common/errors.h"
+#include "host/gbuffer/gbuffer.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz/fuzz_support.h"
-#include "host/batch.h"
-#include "host/errors.h"
-#include "host/scene.h"
+#include "host/batch/batch.h"
+#include "host/common/errors.h"
+#include "host/scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {

@@ -5,8 +5,8 @@
 #include <cstdint>
 
 #include "fuzz/fuzz_support.h"
-#include "host/errors.h"
-#include "host/mesh.h"
+#include "host/common/errors.h"
+#include "host/mesh/mesh.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {

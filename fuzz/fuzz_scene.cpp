@@ -4,8 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/errors.h"
-#include "host/scene.h"
+#include "host/common/errors.h"
+#include "host/scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {

@@ -1,5 +1,5 @@
 # Embeds the OpenCL sources into the binary, so that clshade runs from any folder.
-# Each file becomes one string; host/kernel_sources.cpp replaces a kernel's #include "x.h"
+# Each file becomes one string; host/opencl/kernel_sources.cpp replaces a kernel's #include "x.h"
 # lines by the header's text between #line markers, so that PoCL's diagnostics name
 # kernels/FILE:LINE.
 set(CLSHADE_KERNEL_FILES shade_pixels.cl shade_vertices.cl copy_gbuffer.cl)

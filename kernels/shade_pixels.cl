@@ -5,7 +5,7 @@
  * this model (calls to pow and normalize, float4 values, the light loop), and that form
  * is 30x to 60x slower on the CPU; the chunked form runs near the memory bandwidth.
  * The host passes a list of the chunks that hold at least one covered pixel (from the
- * G-buffer's coverage index, host/coverage.h), so pixels nothing covers cost nothing; it
+ * G-buffer's coverage index, host/raster/coverage.h), so pixels nothing covers cost nothing; it
  * fills the rest of the output with the background.
  * Covered pixels with a non-finite input get the background too; the kernel counts them
  * (invalid_count). Float lanes take a common path, chosen once per chunk, where every
@@ -15,7 +15,7 @@
  * roots and divisions most (fast mode replaces them by estimates, shading_model.h): keep
  * every change measured (clshade-bench, kernel rows against the copy kernel).
  *
- * Build options (set by the host from the scene, see host/shading.cpp):
+ * Build options (set by the host from the scene, see host/shade/pixel_shader.cpp):
  *   CLS_DOUBLE            lanes in double (device-side reference), else float
  *   CLS_FAST              cheaper formulations (precision "fast": rsqrt, shorter
  *                         polynomials, shading_model.h)

@@ -20,9 +20,9 @@
  *
  * interpolate_colours is the per-pixel half: each covered pixel blends its triangle's
  * three vertex colours with the G-buffer's perspective-correct barycentrics (the host
- * does the same on its own; host/vertex_shading.cpp says which one runs and why).
+ * does the same on its own; host/shade/vertex_shader.cpp says which one runs and why).
  *
- * Build options: those of host/shading.cpp variant_options (CLS_DOUBLE, CLS_FAST,
+ * Build options: those of host/model/kernel_variant.cpp variant_options (CLS_DOUBLE, CLS_FAST,
  * CLS_POWER_NAIVE, CLS_NO_SPECULAR, CLS_NO_ATTENUATION, CLS_NO_RANGE; the others do not
  * concern this file), and CLS_OUTPUT_FLOAT for interpolate_colours.
  */
@@ -52,7 +52,7 @@
 
 #define CLS_CHUNK 16
 
-/* One object as the vertex kernel sees it (host/vertex_shading.h has the same layout and
+/* One object as the vertex kernel sees it (host/shade/vertex_shader.h has the same layout and
  * static_asserts it). Matrices are row-major: to_space rows are (m00 m01 m02 t0) ..., so a
  * position maps to (row0 . (p, 1), row1 . (p, 1), row2 . (p, 1)); normal_matrix rows are
  * (n00 n01 n02 0) ... */

@@ -474,7 +474,7 @@ CLS_INLINE CLS_MASK cls_specular_lit(ClsVec3 d, ClsVec3 v, CLS_REAL shininess)
  * beyond the largest float comes out as +-FLT_MAX, never as Inf or NaN (an Inf times a
  * zero coefficient would be NaN). Each product and sum that can leave the range is
  * clamped by CLS_SAT. The host builds the kernels with CLS_SATURATE only where the scene's
- * coefficients let a term reach the float range (host/shading.cpp variant_options);
+ * coefficients let a term reach the float range (host/model/kernel_variant.cpp variant_options);
  * elsewhere nothing can overflow and CLS_SAT is the identity. The host reference always
  * saturates, at the same FLT_MAX, so that it stays the kernels' model. */
 CLS_INLINE CLS_REAL cls_clamp_float(CLS_REAL x)
@@ -524,7 +524,7 @@ CLS_INLINE CLS_REAL cls_attenuation(CLS_REAL d, CLS_SCALAR kc, CLS_SCALAR kl, CL
     CLS_REAL d2 = d * d;
     return CLS_SAT((CLS_SCALAR)1 / (kc + kl * d + kq * d2));
 #elif defined(CLS_FAST) && defined(CLS_FLOAT_LANES) && !defined(CLS_SATURATE)
-    /* Without CLS_SATURATE the host has bounded 1/kc by FLT_MAX / 16 (host/shading.cpp,
+    /* Without CLS_SATURATE the host has bounded 1/kc by FLT_MAX / 16 (host/shade/pixel_shader.cpp,
      * may_overflow), so the denominator is a normal float; clamped to FLT_MAX where it
      * overflows, so that its reciprocal is 0 (or a denormal) rather than NaN. */
     if (plain)

@@ -22,7 +22,7 @@
  * Three users share it: the shading kernel (kernels/shade_pixels.cl, with CLS_REAL a
  * float16 or double8 vector: the coordinate arithmetic and the blend run on vectors,
  * only the texel fetch is a gather, lane by lane), the double-precision host reference
- * and the rasterizer's mask test (host/texture.cpp, CLS_REAL = double, one lane).
+ * and the rasterizer's mask test (host/texture/sampling.cpp, CLS_REAL = double, one lane).
  * Plain buffers, not OpenCL images: on PoCL a read_imagef per lane took about twice the
  * kernel time of this gather and its weights differ from the reference by 1.6e-5.
  *

@@ -8,7 +8,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(clshade_test_support STATIC test_support.cpp)
-target_link_libraries(clshade_test_support PUBLIC clshade_core GTest::gtest clshade_warnings)
+target_link_libraries(clshade_test_support PUBLIC clshade_testing GTest::gtest clshade_warnings)
 target_compile_definitions(clshade_test_support PUBLIC
   CLSHADE_BINARY="$<TARGET_FILE:clshade>"
   CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -31,3 +31,20 @@ foreach(tier host kernel cli)
     gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
   endif()
 endforeach()
+
+# The layering (host/CMakeLists.txt): a model-library file that includes OpenCL or an
+# engine header fails to compile, and every model header compiles on its own terms.
+set(model_flags -std=c++17 -fsyntax-only -DCLSHADE_MODEL_LAYER -DGLM_FORCE_XYZW_ONLY
+                -I${PROJECT_SOURCE_DIR}/host/common/no_opencl -I${PROJECT_SOURCE_DIR})
+add_test(NAME LayerGuard.ModelHeadersCompile
+         COMMAND ${CMAKE_CXX_COMPILER} ${model_flags} ${CMAKE_CURRENT_SOURCE_DIR}/layering/model_headers.cpp)
+add_test(NAME LayerGuard.ModelCannotIncludeOpenCL
+         COMMAND ${CMAKE_CXX_COMPILER} ${model_flags} ${CMAKE_CURRENT_SOURCE_DIR}/layering/model_includes_opencl.cpp)
+set_tests_properties(LayerGuard.ModelCannotIncludeOpenCL PROPERTIES
+                     PASS_REGULAR_EXPRESSION "included from the model library \\(clshade_model\\), which must not use OpenCL")
+add_test(NAME LayerGuard.ModelCannotIncludeTheEngine
+         COMMAND ${CMAKE_CXX_COMPILER} ${model_flags} ${CMAKE_CURRENT_SOURCE_DIR}/layering/model_includes_engine.cpp)
+set_tests_properties(LayerGuard.ModelCannotIncludeTheEngine PROPERTIES
+                     PASS_REGULAR_EXPRESSION "an engine header .* included from the model library")
+set_tests_properties(LayerGuard.ModelHeadersCompile LayerGuard.ModelCannotIncludeOpenCL
+                     LayerGuard.ModelCannotIncludeTheEngine PROPERTIES LABELS host)

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/image.h"
+#include "host/image/image.h"
 #include "tests/test_support.h"
 
 namespace clshade::test {

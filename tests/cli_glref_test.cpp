@@ -10,7 +10,7 @@
 // 100 %; at 1280x720 see bench/glref/README.md.
 #include <gtest/gtest.h>
 
-#include "host/image_compare.h"
+#include "host/testing/image_compare.h"
 #include "tests/test_support.h"
 
 namespace clshade::test {

@@ -11,8 +11,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "host/gbuffer.h"
-#include "host/image.h"
+#include "host/gbuffer/gbuffer.h"
+#include "host/image/image.h"
 #include "tests/test_support.h"
 
 namespace clshade {

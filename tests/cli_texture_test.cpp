@@ -10,7 +10,7 @@
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
-#include "host/image.h"
+#include "host/image/image.h"
 #include "tests/test_support.h"
 
 namespace clshade {

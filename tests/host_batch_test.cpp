@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/batch.h"
-#include "host/errors.h"
-#include "host/progress.h"
+#include "host/batch/batch.h"
+#include "host/common/errors.h"
+#include "host/batch/progress.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -1,9 +1,9 @@
-// The coverage index (host/coverage.h) against counts taken pixel by pixel.
+// The coverage index (host/raster/coverage.h) against counts taken pixel by pixel.
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "host/coverage.h"
+#include "host/raster/coverage.h"
 
 namespace clshade {
 namespace {

@@ -14,13 +14,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/batch.h"
-#include "host/errors.h"
-#include "host/exr_header.h"
-#include "host/gbuffer.h"
-#include "host/mesh.h"
-#include "host/mesh_header.h"
-#include "host/scene.h"
+#include "host/batch/batch.h"
+#include "host/common/errors.h"
+#include "host/gbuffer/exr_header.h"
+#include "host/gbuffer/gbuffer.h"
+#include "host/mesh/mesh.h"
+#include "host/testing/shapes.h"
+#include "host/mesh/mesh_header.h"
+#include "host/scene/scene.h"
 #include "tests/test_support.h"
 
 namespace clshade {

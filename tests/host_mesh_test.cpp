@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "host/errors.h"
-#include "host/mesh.h"
+#include "host/common/errors.h"
+#include "host/mesh/mesh.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -7,8 +7,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "host/gbuffer.h"
-#include "host/rasterizer.h"
+#include "host/gbuffer/gbuffer.h"
+#include "host/raster/rasterizer.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -11,8 +11,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "host/gbuffer.h"
-#include "host/rasterizer.h"
+#include "host/gbuffer/gbuffer.h"
+#include "host/raster/rasterizer.h"
 
 namespace clshade {
 namespace {

@@ -15,8 +15,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
-#include "host/errors.h"
-#include "host/rasterizer.h"
+#include "host/common/errors.h"
+#include "host/raster/rasterizer.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -2,8 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/errors.h"
-#include "host/scene.h"
+#include "host/common/errors.h"
+#include "host/scene/scene.h"
 
 namespace clshade {
 namespace {

@@ -10,10 +10,12 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "host/errors.h"
-#include "host/gbuffer.h"
-#include "host/rasterizer.h"
-#include "host/texture.h"
+#include "host/common/errors.h"
+#include "host/texture/uv_generation.h"
+#include "host/texture/sampling.h"
+#include "host/gbuffer/gbuffer.h"
+#include "host/raster/rasterizer.h"
+#include "host/texture/texture.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -12,8 +12,8 @@
 
 #include <gtest/gtest.h>
 
-#include "host/reference.h"
-#include "host/stress.h"
+#include "host/reference/reference.h"
+#include "host/testing/stress.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -14,11 +14,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
-#include "host/errors.h"
-#include "host/rasterizer.h"
-#include "host/reference.h"
-#include "host/renderer.h"
-#include "host/shading.h"
+#include "host/common/errors.h"
+#include "host/raster/rasterizer.h"
+#include "host/reference/reference.h"
+#include "host/render/renderer.h"
+#include "host/shade/pixel_shader.h"
 #include "tests/test_support.h"
 
 namespace clshade {

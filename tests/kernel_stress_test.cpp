@@ -1,4 +1,4 @@
-// The stress suite (host/stress.h) under CTest: every edge case, with a fixed seed and
+// The stress suite (host/testing/stress.h) under CTest: every edge case, with a fixed seed and
 // small sample counts (bench/stress_bench runs them at full size), shaded by the kernel in
 // each precision mode against the double reference:
 //   - finite output wherever the inputs are finite, in every mode;
@@ -17,10 +17,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "host/image.h"
-#include "host/reference.h"
-#include "host/renderer.h"
-#include "host/stress.h"
+#include "host/image/image.h"
+#include "host/reference/reference.h"
+#include "host/render/renderer.h"
+#include "host/testing/stress.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -12,10 +12,11 @@
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
-#include "host/reference.h"
-#include "host/renderer.h"
-#include "host/shading.h"
-#include "host/texture.h"
+#include "host/reference/reference.h"
+#include "host/texture/sampling.h"
+#include "host/render/renderer.h"
+#include "host/shade/pixel_shader.h"
+#include "host/texture/texture.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "host/gbuffer.h"
-#include "host/image.h"
-#include "host/reference.h"
-#include "host/shading.h"
+#include "host/gbuffer/gbuffer.h"
+#include "host/image/image.h"
+#include "host/reference/reference.h"
+#include "host/shade/pixel_shader.h"
 #include "tests/test_support.h"
 
 namespace clshade {

@@ -10,11 +10,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "host/image_diff.h"
-#include "host/rasterizer.h"
-#include "host/reference.h"
-#include "host/renderer.h"
-#include "host/vertex_shading.h"
+#include "host/image/image_diff.h"
+#include "host/raster/rasterizer.h"
+#include "host/reference/reference.h"
+#include "host/render/renderer.h"
+#include "host/shade/vertex_shader.h"
 #include "tests/test_support.h"
 
 namespace clshade {

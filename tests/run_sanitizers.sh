@@ -13,7 +13,7 @@
 # Suppressions (tests/sanitizer/lsan.supp): none are needed with Debian 12's ICD loader
 # and PoCL 3.1 (no report from either); the file is where one would go, by library.
 # Not used: strict_string_checks=1, which makes ASan's strtol interceptor measure the
-# whole remaining buffer at every call, so that the mesh checks (host/mesh.cpp), which
+# whole remaining buffer at every call, so that the mesh checks (host/mesh/mesh.cpp), which
 # parse numbers in place in the file's text, turn quadratic (a 70k-triangle OBJ: 26 min
 # instead of 4 s).
 set -eu

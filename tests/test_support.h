@@ -1,13 +1,14 @@
-// Shared helpers for the tests: meshes made in code (spheres: host/mesh.h make_uv_sphere),
+// Shared helpers for the tests: meshes made in code (spheres: host/testing/shapes.h make_uv_sphere),
 // scenes, the OpenCL runtime, files.
 #pragma once
 
 #include <filesystem>
 #include <string>
 
-#include "host/mesh.h"
-#include "host/opencl_runtime.h"
-#include "host/scene.h"
+#include "host/mesh/mesh.h"
+#include "host/testing/shapes.h"
+#include "host/opencl/opencl_runtime.h"
+#include "host/scene/scene.h"
 
 namespace clshade::test {
 

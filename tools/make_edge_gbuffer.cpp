@@ -1,4 +1,4 @@
-// Writes the stress suite's edge cases (host/stress.h) as G-buffer EXR files and scenes
+// Writes the stress suite's edge cases (host/testing/stress.h) as G-buffer EXR files and scenes
 // that `clshade shade` reads, to check from the command line that no edge case turns a
 // pixel into NaN or Inf:
 //
@@ -13,8 +13,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "host/errors.h"
-#include "host/stress.h"
+#include "host/common/errors.h"
+#include "host/testing/stress.h"
 
 using namespace clshade;
 

@@ -49,8 +49,8 @@ target_link_libraries(clshade-glref PRIVATE
   glm::glm
   CLI11::CLI11)
 
-# The image agreement tool; only when built inside clshade (it uses clshade_core).
-if(TARGET clshade_core)
+# The image agreement tool; only when built inside clshade (it uses clshade_testing).
+if(TARGET clshade_testing)
   add_executable(clshade-imgdiff imgdiff.cpp)
-  target_link_libraries(clshade-imgdiff PRIVATE clshade_core CLI11::CLI11 clshade_warnings)
+  target_link_libraries(clshade-imgdiff PRIVATE clshade_testing CLI11::CLI11 clshade_warnings)
 endif()

@@ -1,5 +1,5 @@
 // clshade-imgdiff A.png B.png [--background R,G,B,A] [--tolerance T]
-// Prints how two RGBA8 renderings of one scene agree (host/image_compare.h): the share of
+// Prints how two RGBA8 renderings of one scene agree (host/testing/image_compare.h): the share of
 // pixels both cover whose every channel is within T/255 (default 2), and the share of
 // covered pixels whose coverage differs. Exit 0 always unless a file cannot be read.
 #include <cstdio>
@@ -7,8 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "host/errors.h"
-#include "host/image_compare.h"
+#include "host/common/errors.h"
+#include "host/testing/image_compare.h"
 
 int main(int argc, char** argv)
 {

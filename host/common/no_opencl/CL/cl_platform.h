@@ -1,0 +1,3 @@
+// Shadows <CL/cl_platform.h> for the model library (host/CMakeLists.txt): the model layer must not
+// use OpenCL.
+#error "<CL/cl_platform.h> included from the model library (clshade_model), which must not use OpenCL"

@@ -1,0 +1,48 @@
+// Shaded images and how they are written to disk.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+
+#include "host/common/aligned.h"
+
+namespace clshade {
+
+enum class PixelFormat { Rgba8, Float };
+
+// An image as the shading kernels write it: rows of `stride` pixels, row 0 at the top.
+// Rgba8: one uint32 per pixel, R in the lowest byte, round(clamp(c, 0, 1) * 255).
+// Float: four planes r, g, b, a, unclamped.
+struct Image {
+    int width = 0;
+    int height = 0;
+    int stride = 0;
+    PixelFormat format = PixelFormat::Rgba8;
+    AlignedVector<uint32_t> rgba8;
+    AlignedVector<float> r, g, b, a;
+
+    size_t index(int x, int y) const { return static_cast<size_t>(y) * stride + x; }
+    void allocate(int width, int height, int stride, PixelFormat format);
+};
+
+// Writes `image` to `file`: .png stores 8-bit RGBA (a float image is quantised as the
+// RGBA8 path does), .exr stores 32-bit float RGBA (an RGBA8 image as value/255). The data
+// goes to a temporary file beside it that is renamed into place, so the output is whole
+// or absent. Throws InputError for an unknown extension or a failed write.
+void write_image(const Image& image, const std::filesystem::path& file);
+
+// The extension check write_image does, for refusing bad output names before any work.
+void check_output_path(const std::filesystem::path& file, const char* option);
+
+// Reads an image file (any format OpenImageIO reads) as float RGBA planes, row 0 at the
+// top; grey and RGB expand as OpenGL does (alpha 1). Throws InputError.
+Image read_image_float(const std::filesystem::path& file);
+
+// Renames `temporary` to `file` (same folder); removes `temporary` and throws on failure.
+void commit_file(const std::filesystem::path& temporary, const std::filesystem::path& file);
+
+// A temporary name beside `file` that keeps its extension (OpenImageIO picks the format
+// from it): "dir/.name.tmp-PID-N.ext".
+std::filesystem::path temporary_path_for(const std::filesystem::path& file);
+
+} // namespace clshade

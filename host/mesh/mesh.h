@@ -1,0 +1,43 @@
+// Triangle meshes as flat arrays, loaded from OBJ, PLY, OFF and STL through OpenMesh.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace clshade {
+
+// An indexed triangle mesh. positions, normals and uvs have one entry per vertex;
+// indices three per triangle. Normals are unit length (area-weighted vertex normals
+// when the file has none); uvs are zero when the file has none (has_uvs tells).
+struct Mesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;
+    std::vector<glm::vec2> uvs;
+    std::vector<uint32_t> indices;
+    bool has_normals = false; // the normals came from the file
+    bool has_uvs = false;     // the uvs came from the file
+
+    size_t triangle_count() const { return indices.size() / 3; }
+};
+
+// Loads a mesh file; polygons are triangulated, vertices with different texture
+// coordinates on different faces are split. Throws InputError naming the file for a
+// missing or unreadable file, an unknown format, no faces, non-finite coordinates or
+// face indices out of range; also, before reading it, when its header claims more than
+// the file holds or the estimated memory exceeds max_bytes (host/mesh/mesh_header.h).
+Mesh load_mesh(const std::filesystem::path& file, size_t max_bytes = SIZE_MAX);
+
+// Fills mesh.normals with area-weighted vertex normals (the sum of the unnormalised face
+// normals of the faces around each vertex, normalised; zero for a vertex whose faces all
+// have zero area).
+void compute_vertex_normals(Mesh& mesh);
+
+// Checks the invariants load_mesh guarantees (finite values, indices in range, at least
+// one triangle) and throws InputError naming `what` otherwise. For meshes built in code.
+void validate_mesh(const Mesh& mesh, const std::string& what);
+
+} // namespace clshade

@@ -1,0 +1,134 @@
+#include "host/opencl/opencl_runtime.h"
+
+#include <chrono>
+
+#include "host/opencl/kernel_sources.h"
+
+namespace clshade {
+
+const char* cl_error_name(cl_int code)
+{
+    switch (code) {
+#define CLS_NAME(c) \
+    case c: return #c;
+        CLS_NAME(CL_DEVICE_NOT_FOUND) CLS_NAME(CL_DEVICE_NOT_AVAILABLE)
+        CLS_NAME(CL_COMPILER_NOT_AVAILABLE) CLS_NAME(CL_MEM_OBJECT_ALLOCATION_FAILURE)
+        CLS_NAME(CL_OUT_OF_RESOURCES) CLS_NAME(CL_OUT_OF_HOST_MEMORY)
+        CLS_NAME(CL_BUILD_PROGRAM_FAILURE) CLS_NAME(CL_INVALID_VALUE)
+        CLS_NAME(CL_INVALID_PLATFORM) CLS_NAME(CL_INVALID_DEVICE) CLS_NAME(CL_INVALID_CONTEXT)
+        CLS_NAME(CL_INVALID_MEM_OBJECT) CLS_NAME(CL_INVALID_BUILD_OPTIONS)
+        CLS_NAME(CL_INVALID_PROGRAM) CLS_NAME(CL_INVALID_KERNEL_NAME)
+        CLS_NAME(CL_INVALID_KERNEL_ARGS) CLS_NAME(CL_INVALID_ARG_INDEX)
+        CLS_NAME(CL_INVALID_ARG_VALUE) CLS_NAME(CL_INVALID_ARG_SIZE)
+        CLS_NAME(CL_INVALID_WORK_GROUP_SIZE) CLS_NAME(CL_INVALID_WORK_ITEM_SIZE)
+        CLS_NAME(CL_INVALID_GLOBAL_WORK_SIZE) CLS_NAME(CL_INVALID_BUFFER_SIZE)
+        CLS_NAME(CL_INVALID_HOST_PTR) CLS_NAME(CL_INVALID_COMMAND_QUEUE)
+        CLS_NAME(CL_INVALID_OPERATION) CLS_NAME(CL_PLATFORM_NOT_FOUND_KHR)
+#undef CLS_NAME
+    default: return "an OpenCL error";
+    }
+}
+
+std::vector<DeviceInfo> list_devices()
+{
+    std::vector<DeviceInfo> out;
+    std::vector<cl::Platform> platforms;
+    try {
+        cl::Platform::get(&platforms);
+    } catch (const cl::Error&) {
+        return out; // no ICD or no platform: the caller explains
+    }
+    for (auto& platform : platforms) {
+        std::vector<cl::Device> devices;
+        try {
+            platform.getDevices(CL_DEVICE_TYPE_ALL, &devices);
+        } catch (const cl::Error&) {
+            continue;
+        }
+        for (auto& device : devices) {
+            DeviceInfo info;
+            info.index = static_cast<int>(out.size());
+            info.platform = platform.getInfo<CL_PLATFORM_NAME>();
+            info.name = device.getInfo<CL_DEVICE_NAME>();
+            cl_device_type type = device.getInfo<CL_DEVICE_TYPE>();
+            info.type = (type & CL_DEVICE_TYPE_GPU)   ? "GPU"
+                        : (type & CL_DEVICE_TYPE_CPU) ? "CPU"
+                                                      : "accelerator";
+            info.version = device.getInfo<CL_DEVICE_VERSION>();
+            info.fp64 = device.getInfo<CL_DEVICE_EXTENSIONS>().find("cl_khr_fp64") !=
+                        std::string::npos;
+            info.device = device;
+            out.push_back(info);
+        }
+    }
+    return out;
+}
+
+int default_device(const std::vector<DeviceInfo>& devices, std::string* why)
+{
+    for (const auto& d : devices)
+        if (d.type == "GPU") {
+            if (why)
+                *why = "the first GPU";
+            return d.index;
+        }
+    if (why)
+        *why = "no GPU found, so the first device";
+    return devices.empty() ? -1 : 0;
+}
+
+OpenClRuntime::OpenClRuntime(int index)
+{
+    std::vector<DeviceInfo> devices = list_devices();
+    if (devices.empty())
+        throw DeviceError("no OpenCL platform found: install one, e.g. `apt-get install "
+                          "pocl-opencl-icd` (PoCL, OpenCL on the CPU)");
+    if (index < 0)
+        index = default_device(devices);
+    if (index >= static_cast<int>(devices.size()))
+        throw input_error("--device: got ", index, ", expected a device number from 0 to ",
+                          devices.size() - 1, " (see `clshade info`)");
+    info_ = devices[index];
+    cl_call("creating a context", [&] { context_ = cl::Context(info_.device); return 0; });
+    cl_call("creating a command queue", [&] {
+        queue_ = cl::CommandQueue(context_, info_.device, CL_QUEUE_PROFILING_ENABLE);
+        return 0;
+    });
+}
+
+cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& kernel,
+                                 const std::string& options)
+{
+    std::string key = file + "\n" + options;
+    auto it = programs_.find(key);
+    if (it == programs_.end()) {
+        auto start = std::chrono::steady_clock::now();
+        std::string source = kernel_program_source(file);
+        cl::Program program(context_, source);
+        try {
+            program.build({info_.device}, options.c_str());
+        } catch (const cl::Error& e) {
+            std::string log;
+            try {
+                log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(info_.device);
+            } catch (const cl::Error&) {
+            }
+            throw DeviceError("OpenCL: building kernels/" + file + " with options \"" + options +
+                              "\" failed (" + cl_error_name(e.err()) + "); build log:\n" + log);
+        }
+        build_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                                start).count();
+        ++builds_;
+        it = programs_.emplace(key, program).first;
+    }
+    return cl_call("creating a kernel", [&] { return cl::Kernel(it->second, kernel.c_str()); });
+}
+
+double event_ms(const cl::Event& event)
+{
+    const cl_ulong start = event.getProfilingInfo<CL_PROFILING_COMMAND_START>();
+    const cl_ulong end = event.getProfilingInfo<CL_PROFILING_COMMAND_END>();
+    return static_cast<double>(end - start) * 1e-6;
+}
+
+} // namespace clshade

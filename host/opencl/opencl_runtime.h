@@ -1,0 +1,91 @@
+// The OpenCL platform, device, context and queue clshade runs on, and a cache of built
+// programs keyed by source and build options (each kernel variant is built once).
+#pragma once
+
+#include "host/opencl/engine_layer.h"
+
+#define CL_HPP_ENABLE_EXCEPTIONS
+#define CL_HPP_MINIMUM_OPENCL_VERSION 120
+#define CL_HPP_TARGET_OPENCL_VERSION 120
+#include <CL/opencl.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace clshade {
+
+struct DeviceInfo {
+    int index = 0; // clshade's device number (--device N)
+    std::string platform;
+    std::string name;
+    std::string type; // "GPU", "CPU", "accelerator"
+    std::string version;
+    bool fp64 = false;
+    cl::Device device;
+};
+
+// Every OpenCL device of every platform, numbered in order. Empty when there is no
+// platform (no ICD installed).
+std::vector<DeviceInfo> list_devices();
+
+// The device clshade uses when none is asked for: the first GPU, else the first device.
+// `why` receives one line saying so.
+int default_device(const std::vector<DeviceInfo>& devices, std::string* why = nullptr);
+
+// The name of an OpenCL error code ("CL_OUT_OF_RESOURCES").
+const char* cl_error_name(cl_int code);
+
+class OpenClRuntime {
+public:
+    // Opens device `index` (-1: the default device). Throws DeviceError when there is no
+    // OpenCL platform (naming the Debian package to install) or no such device.
+    explicit OpenClRuntime(int index = -1);
+
+    const DeviceInfo& device() const { return info_; }
+    cl::Context& context() { return context_; }
+    cl::CommandQueue& queue() { return queue_; }
+
+    // The kernel `kernel` of kernels/`file` built with `options`. The program is built on
+    // first use and cached; a failed build throws DeviceError carrying the build log.
+    cl::Kernel kernel(const std::string& file, const std::string& kernel,
+                      const std::string& options);
+
+    // Milliseconds spent building programs so far, and how many were built.
+    double build_ms() const { return build_ms_; }
+    int builds() const { return builds_; }
+
+private:
+    DeviceInfo info_;
+    cl::Context context_;
+    cl::CommandQueue queue_;
+    std::map<std::string, cl::Program> programs_;
+    double build_ms_ = 0;
+    int builds_ = 0;
+};
+
+// Device time of a finished command, in ms, from its profiling event (the queue profiles).
+double event_ms(const cl::Event& event);
+
+// Runs an OpenCL call and turns a cl::Error into a DeviceError that says what failed.
+template <typename Call>
+auto cl_call(const char* what, Call call) -> decltype(call());
+
+} // namespace clshade
+
+#include "host/common/errors.h"
+
+namespace clshade {
+
+template <typename Call>
+auto cl_call(const char* what, Call call) -> decltype(call())
+{
+    try {
+        return call();
+    } catch (const cl::Error& e) {
+        throw DeviceError(std::string("OpenCL: ") + what + ": " + e.what() + " failed with " +
+                          cl_error_name(e.err()));
+    }
+}
+
+} // namespace clshade

@@ -1,0 +1,273 @@
+#include "host/render/renderer.h"
+#include "host/texture/uv_generation.h"
+#include "host/texture/sampling.h"
+
+#include <chrono>
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "host/common/timing.h"
+#include "host/common/errors.h"
+#include "host/reference/reference.h"
+#include "host/texture/texture.h"
+
+namespace clshade {
+namespace {
+
+glm::dmat4 model_matrix(const Transform& t)
+{
+    glm::dmat4 m = glm::translate(glm::dmat4(1), t.translate);
+    if (t.rotate_deg != 0)
+        m = glm::rotate(m, glm::radians(t.rotate_deg), glm::normalize(t.rotate_axis));
+    return glm::scale(m, t.scale);
+}
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// A world-space G-buffer's positions and normals in view space (`view` is a rigid
+// gluLookAt matrix, so its rotation also maps the normals).
+GBuffer view_space_copy(const GBuffer& world, const glm::dmat4& view)
+{
+    GBuffer g = world;
+    for (size_t i = 0; i < g.plane_size(); ++i) {
+        if (!g.covered(i))
+            continue;
+        const glm::dvec4 p = view * glm::dvec4(g.px[i], g.py[i], g.pz[i], 1.0);
+        const glm::dvec4 n = view * glm::dvec4(g.nx[i], g.ny[i], g.nz[i], 0.0);
+        g.px[i] = static_cast<float>(p.x), g.py[i] = static_cast<float>(p.y), g.pz[i] = static_cast<float>(p.z);
+        g.nx[i] = static_cast<float>(n.x), g.ny[i] = static_cast<float>(n.y), g.nz[i] = static_cast<float>(n.z);
+    }
+    return g;
+}
+
+} // namespace
+
+nlohmann::json RenderReport::to_json() const
+{
+    nlohmann::json j = {{"width", width},
+                        {"height", height},
+                        {"triangles", triangles},
+                        {"pixels_covered", pixels_covered},
+                        {"pixels_invalid", pixels_invalid},
+                        {"load_ms", load_ms},
+                        {"raster_ms", raster_ms},
+                        {"shade_ms", shade_ms},
+                        {"kernel_ms", kernel_ms},
+                        {"total_ms", total_ms},
+                        {"kernel_build_ms", kernel_build_ms},
+                        {"kernel_cache", kernel_build_ms > 0 ? "built in this run" : "reused"},
+                        {"device", device},
+                        {"variant", variant}};
+    if (reference) {
+        j["reference"] = *reference;
+        j["reference_ms"] = reference_ms;
+    }
+    j["mode"] = mode;
+    if (vertex)
+        j["vertex"] = *vertex;
+    if (compare)
+        j["compare"] = *compare;
+    (void)finite_or_null;
+    return j;
+}
+
+Renderer::Renderer(int device) : runtime_(device), shader_(runtime_), vertex_shader_(runtime_) {}
+
+const Mesh& Renderer::mesh(const std::filesystem::path& file)
+{
+    auto it = meshes_.find(file);
+    if (it == meshes_.end())
+        it = meshes_.emplace(file, load_mesh(file, mesh_max_bytes_)).first;
+    return it->second;
+}
+
+Geometry Renderer::geometry(const Scene& scene)
+{
+    Geometry g;
+    const double aspect = static_cast<double>(scene.image.width) / scene.image.height;
+    std::vector<glm::dmat4> models;
+    for (const Object& o : scene.objects) {
+        mesh(o.mesh);
+        models.push_back(model_matrix(o.transform));
+    }
+    if (scene.camera) {
+        g.camera = *scene.camera;
+    } else {
+        // Frame the sphere around the world-space bounding box's centre that holds every
+        // vertex.
+        glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+        auto for_each_vertex = [&](auto visit) {
+            for (size_t k = 0; k < scene.objects.size(); ++k)
+                for (const glm::vec3& p : mesh(scene.objects[k].mesh).positions)
+                    visit(glm::dvec3(models[k] * glm::dvec4(glm::dvec3(p), 1)));
+        };
+        for_each_vertex([&](const glm::dvec3& w) {
+            lo = glm::min(lo, w);
+            hi = glm::max(hi, w);
+        });
+        const glm::dvec3 centre = (lo + hi) * 0.5;
+        double radius = 0;
+        for_each_vertex([&](const glm::dvec3& w) { radius = std::max(radius, glm::length(w - centre)); });
+        g.camera = frame_bounding_sphere(centre, radius, aspect);
+    }
+    const Camera& c = g.camera;
+    g.view = glm::lookAt(c.eye, c.target, c.up);
+    const glm::dmat4 projection =
+        glm::perspective(glm::radians(c.fovy_deg), aspect, c.near_plane, c.far_plane);
+    const bool world = scene.shading.space == Space::World;
+    g.to_clip = world ? projection * g.view : projection;
+
+    RasterMesh& out = g.mesh;
+    for (size_t k = 0; k < scene.objects.size(); ++k) {
+        const Object& o = scene.objects[k];
+        Mesh generated_uvs; // textures: generated coordinates, or an error (host/texture/texture.h)
+        const Mesh& m = mesh_with_uvs(mesh(o.mesh), scene, k, &generated_uvs);
+        const glm::dmat4 to_space = world ? models[k] : g.view * models[k];
+        const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(to_space)));
+        const uint32_t first = static_cast<uint32_t>(out.positions.size());
+        g.object_first_vertex.push_back(first);
+        g.object_to_space.push_back(to_space);
+        for (size_t i = 0; i < m.positions.size(); ++i) {
+            out.positions.emplace_back(glm::dvec3(to_space * glm::dvec4(glm::dvec3(m.positions[i]), 1)));
+            out.normals.emplace_back(normal_matrix * glm::dvec3(m.normals[i]));
+            out.uvs.push_back(m.uvs[i]);
+        }
+        for (uint32_t index : m.indices)
+            out.indices.push_back(first + index);
+        out.triangle_material.insert(out.triangle_material.end(), m.triangle_count(),
+                                     static_cast<uint32_t>(o.material));
+        out.triangle_cull_back.insert(out.triangle_cull_back.end(), m.triangle_count(),
+                                      o.cull_back ? 1 : 0);
+    }
+    return g;
+}
+
+Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderReport& report,
+                       CompareImages* compare)
+{
+    const auto start = Clock::now();
+    const double build_before = runtime_.build_ms();
+    report.width = scene.image.width;
+    report.height = scene.image.height;
+    report.device = runtime_.device().name;
+
+    // Per-vertex shading reads each pixel's triangle and barycentrics (the same rasterizer).
+    const ShadingMode mode = scene.shading.mode;
+    std::shared_ptr<const SceneTextures> textures = load_scene_textures(scene);
+    Geometry geo = geometry(scene);
+    report.load_ms = ms_since(start);
+    report.triangles = geo.mesh.triangle_count();
+
+    const auto raster_start = Clock::now();
+    // The G-buffer of the last render is kept and reused at the same size (the rasterizer
+    // writes every pixel of every plane): a new one costs a page fault per 4 KiB.
+    const bool barycentrics = mode != ShadingMode::Pixel;
+    GBuffer& gbuffer = gbuffer_;
+    if (gbuffer.width != scene.image.width || gbuffer.height != scene.image.height ||
+        gbuffer.has_barycentrics() != barycentrics ||
+        GBuffer::bytes_for(gbuffer.width, gbuffer.height, barycentrics) > request.max_memory) {
+        gbuffer = GBuffer(); // the old planes go first: peak memory is one G-buffer
+        gbuffer.allocate(scene.image.width, scene.image.height, barycentrics, request.max_memory);
+    }
+    // Masked materials discard fragments where visibility is resolved (GLSL's discard).
+    const FragmentMask mask = make_fragment_mask(textures.get());
+    CoverageIndex& coverage = coverage_;
+    rasterize(geo.mesh, geo.to_clip, gbuffer, 0, mask.discard ? &mask : nullptr, &coverage);
+    report.raster_ms = ms_since(raster_start);
+
+    if (!request.gbuffer_out.empty()) {
+        // The file holds view-space positions and normals (what `shade` reads); a
+        // world-space render writes a converted copy.
+        if (scene.shading.space == Space::World)
+            write_gbuffer_exr(view_space_copy(gbuffer, geo.view), request.gbuffer_out);
+        else
+            write_gbuffer_exr(gbuffer, request.gbuffer_out);
+    }
+
+    ShadingInputs inputs = make_shading_inputs(scene, geo.view);
+    inputs.textures = textures;
+    if (mode == ShadingMode::Vertex) {
+        Image image = shade_vertex_path(gbuffer, geo, scene, inputs, request, report, report.raster_ms);
+        report.kernel_build_ms = runtime_.build_ms() - build_before;
+        report.total_ms = ms_since(start) - report.reference_ms;
+        return image;
+    }
+    Image image = shade_gbuffer(gbuffer, &coverage, inputs, request, report);
+    report.kernel_build_ms = runtime_.build_ms() - build_before;
+    report.total_ms = ms_since(start) - report.reference_ms;
+    if (mode == ShadingMode::Compare) {
+        // After the per-pixel figures, which it leaves as they are. A caller without room
+        // for the images still gets the figures.
+        CompareImages dropped;
+        compare_paths(gbuffer, geo, scene, inputs, request, image, report, compare ? *compare : dropped);
+    }
+    return image;
+}
+
+Image Renderer::shade(const GBuffer& gbuffer, const Scene& scene, const RenderRequest& request,
+                      RenderReport& report)
+{
+    const auto start = Clock::now();
+    const double build_before = runtime_.build_ms();
+    report.width = gbuffer.width;
+    report.height = gbuffer.height;
+    report.device = runtime_.device().name;
+    // The camera only matters for world-space lights; the G-buffer is in view space.
+    Scene view_scene = scene;
+    view_scene.shading.space = Space::View;
+    glm::dmat4 view(1);
+    if (scene.camera)
+        view = glm::lookAt(scene.camera->eye, scene.camera->target, scene.camera->up);
+    ShadingInputs inputs = make_shading_inputs(view_scene, view);
+    inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
+    Image image = shade_gbuffer(gbuffer, nullptr, inputs, request, report);
+    report.kernel_build_ms = runtime_.build_ms() - build_before;
+    report.total_ms = ms_since(start) - report.reference_ms;
+    return image;
+}
+
+Image Renderer::shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& coverage, const glm::dmat4& view,
+                                 const Scene& scene, const RenderRequest& request, RenderReport& report)
+{
+    const auto start = Clock::now();
+    const double build_before = runtime_.build_ms();
+    report.width = gbuffer.width;
+    report.height = gbuffer.height;
+    report.device = runtime_.device().name;
+    ShadingInputs inputs = make_shading_inputs(scene, view);
+    inputs.textures = load_scene_textures(scene);
+    Image image = shade_gbuffer(gbuffer, &coverage, inputs, request, report);
+    report.kernel_build_ms = runtime_.build_ms() - build_before;
+    report.total_ms = ms_since(start) - report.reference_ms;
+    return image;
+}
+
+Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* coverage, const ShadingInputs& inputs,
+                              const RenderRequest& request, RenderReport& report)
+{
+    const double build_before = runtime_.build_ms();
+    Image image;
+    image.format = request.format;
+    ShadeStats stats = shader_.shade(gbuffer, inputs, image, coverage);
+    report.shade_ms = stats.total_ms - (runtime_.build_ms() - build_before);
+    report.kernel_ms = stats.kernel_ms;
+    report.pixels_covered = stats.pixels_covered;
+    report.pixels_invalid = stats.pixels_invalid;
+    report.variant = stats.variant;
+    if (request.reference) {
+        const auto ref_start = Clock::now();
+        Image floats;
+        floats.format = PixelFormat::Float;
+        if (request.format == PixelFormat::Float)
+            floats = image;
+        else
+            shader_.shade(gbuffer, inputs, floats, coverage);
+        ReferenceImage ref = reference_shade_pixels(gbuffer, inputs);
+        report.reference = to_json(compare_to_reference(floats, ref, gbuffer));
+        report.reference_ms = ms_since(ref_start);
+    }
+    return image;
+}
+
+} // namespace clshade

@@ -1,0 +1,134 @@
+// The render pipeline that `clshade render`, `shade` and `batch` share: scene -> meshes ->
+// G-buffer (host rasterizer) -> shading (OpenCL) -> image, with timings and, on request,
+// the error against the double-precision reference.
+#pragma once
+
+#include "host/opencl/engine_layer.h"
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "host/gbuffer/gbuffer.h"
+#include "host/image/image.h"
+#include "host/mesh/mesh.h"
+#include "host/opencl/opencl_runtime.h"
+#include "host/raster/rasterizer.h"
+#include "host/scene/scene.h"
+#include "host/shade/pixel_shader.h"
+#include "host/shade/vertex_shader.h"
+
+namespace clshade {
+
+// The scene's geometry placed in the shading space, ready to rasterize.
+struct Geometry {
+    Camera camera;            // as given, or framing the objects
+    glm::dmat4 view{1};       // world -> view
+    glm::dmat4 to_clip{1};    // shading space -> clip space
+    RasterMesh mesh;          // every object, in the shading space
+    std::vector<uint32_t> object_first_vertex; // per object, into mesh.positions
+    // Per object: object -> shading space (model-view; the model matrix in world space).
+    std::vector<glm::dmat4> object_to_space;
+};
+
+// What a render did, for --stats.
+struct RenderReport {
+    int width = 0, height = 0;
+    size_t triangles = 0;
+    size_t pixels_covered = 0;
+    size_t pixels_invalid = 0;
+    double load_ms = 0, raster_ms = 0, shade_ms = 0, reference_ms = 0, total_ms = 0;
+    double kernel_ms = 0;       // device time of the shading kernel
+    double kernel_build_ms = 0; // building kernel variants during this render (0 when cached)
+    std::string device;
+    std::string variant;
+    std::optional<nlohmann::json> reference; // max_abs, rmse, psnr_db, ...
+    // Per-vertex and compare modes (host/vertex_render.cpp).
+    std::string mode = "pixel";
+    std::optional<nlohmann::json> vertex;  // the vertex path's stages (vertex and compare modes)
+    std::optional<nlohmann::json> compare; // compare mode: the difference and both paths' times
+
+    nlohmann::json to_json() const;
+};
+
+struct RenderRequest {
+    bool reference = false;          // also evaluate the double reference and report the error
+    PixelFormat format = PixelFormat::Rgba8;
+    size_t max_memory = size_t(8) << 30; // refuse G-buffers larger than this
+    std::filesystem::path gbuffer_out;   // when set, write the G-buffer as EXR
+    Interpolator interpolator = Interpolator::Host; // per-vertex mode: where colours are blended
+};
+
+// The extra images of compare mode: the Gouraud image (in the request's format) and the
+// heat map of |per-pixel - per-vertex| with its legend (RGBA8).
+struct CompareImages {
+    Image vertex;
+    Image diff;
+};
+
+class Renderer {
+public:
+    explicit Renderer(int device = -1);
+
+    OpenClRuntime& runtime() { return runtime_; }
+
+    // The mesh of a file, loaded once and kept for later renders.
+    const Mesh& mesh(const std::filesystem::path& file);
+
+    // Places the scene's objects in its shading space and resolves the camera.
+    Geometry geometry(const Scene& scene);
+
+    // Rasterizes, shades and returns the image (not yet written), per scene.shading.mode:
+    // pixel: per-pixel shading; vertex: the Gouraud image; compare: the per-pixel image,
+    // with the Gouraud image and the heat map in *compare (dropped when compare is null;
+    // report.compare holds the figures either way).
+    Image render(const Scene& scene, const RenderRequest& request, RenderReport& report,
+                 CompareImages* compare = nullptr);
+
+    // Shades an existing G-buffer with the scene's lights and materials.
+    Image shade(const GBuffer& gbuffer, const Scene& scene, const RenderRequest& request,
+                RenderReport& report);
+
+    // Shades per pixel a G-buffer that was rasterized from `scene`'s geometry (image size,
+    // camera, objects, shading space; `view` is that Geometry's view matrix; `coverage`
+    // the rasterizer's coverage index) with `scene`'s lights and materials: the second
+    // half of a pixel-mode render(). For batches, which rasterize each geometry once and
+    // shade it for many lighting and material variations.
+    Image shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& coverage, const glm::dmat4& view,
+                           const Scene& scene, const RenderRequest& request, RenderReport& report);
+
+    // Bounds the memory of the meshes loaded from now on (load_mesh's max_bytes).
+    void set_max_memory(size_t bytes) { mesh_max_bytes_ = bytes; }
+    // The mesh cache: how many meshes it holds; forget_meshes empties it.
+    size_t cached_meshes() const { return meshes_.size(); }
+    void forget_meshes() { meshes_.clear(); }
+
+private:
+    // `coverage` may be null (shade() then indexes the G-buffer itself).
+    Image shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* coverage, const ShadingInputs& inputs,
+                        const RenderRequest& request, RenderReport& report);
+    // The per-vertex path on a G-buffer rasterized with barycentrics, and compare mode's
+    // second half (host/vertex_render.cpp).
+    Image shade_vertex_path(const GBuffer& gbuffer, const Geometry& geometry, const Scene& scene,
+                            const ShadingInputs& inputs, const RenderRequest& request,
+                            RenderReport& report, double raster_ms);
+    void compare_paths(const GBuffer& gbuffer, const Geometry& geometry, const Scene& scene,
+                       const ShadingInputs& inputs, const RenderRequest& request, const Image& pixel,
+                       RenderReport& report, CompareImages& out);
+
+    OpenClRuntime runtime_;
+    PixelShader shader_;
+    VertexShader vertex_shader_;
+    std::map<std::filesystem::path, Mesh> meshes_;
+    // The last render's G-buffer and its coverage index, reused by the next at the same
+    // size (render() rasterizes into them).
+    GBuffer gbuffer_;
+    CoverageIndex coverage_;
+    size_t mesh_max_bytes_ = SIZE_MAX;
+};
+
+} // namespace clshade

@@ -1,0 +1,548 @@
+#include "host/scene/scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "host/common/errors.h"
+
+namespace clshade {
+namespace {
+
+using nlohmann::json;
+
+// Reads the fields of one JSON object, remembering which were read, so that whatever is
+// left at the end is an unknown key. Messages read "FILE: FIELD: got VALUE, expected ...".
+class ObjectReader {
+public:
+    ObjectReader(const json& value, std::string path, const std::filesystem::path& file)
+        : value_(value), path_(std::move(path)), file_(file)
+    {
+        if (!value_.is_object())
+            fail(path_, value_, "an object");
+    }
+
+    bool has(const char* key) const { return value_.contains(key); }
+
+    const json* get(const char* key)
+    {
+        seen_.insert(key);
+        auto it = value_.find(key);
+        return it == value_.end() ? nullptr : &*it;
+    }
+
+    std::string field(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+    double number(const char* key, double fallback, double min, double max)
+    {
+        const json* v = get(key);
+        if (v == nullptr)
+            return fallback;
+        return checked_number(*v, field(key), min, max);
+    }
+
+    int integer(const char* key, int fallback, int min, int max)
+    {
+        const json* v = get(key);
+        if (v == nullptr)
+            return fallback;
+        if (!v->is_number_integer() && !v->is_number_unsigned())
+            fail(field(key), *v, "a whole number");
+        double d = v->get<double>();
+        if (d < min || d > max) {
+            std::ostringstream expected;
+            expected << "a whole number from " << min << " to " << max;
+            fail(field(key), *v, expected.str());
+        }
+        return static_cast<int>(d);
+    }
+
+    std::string string(const char* key, const std::string& fallback)
+    {
+        const json* v = get(key);
+        if (v == nullptr)
+            return fallback;
+        if (!v->is_string())
+            fail(field(key), *v, "a string");
+        return v->get<std::string>();
+    }
+
+    template <typename Enum>
+    Enum choice(const char* key, Enum fallback,
+                std::initializer_list<std::pair<const char*, Enum>> options)
+    {
+        const json* v = get(key);
+        if (v == nullptr)
+            return fallback;
+        std::string expected = "one of";
+        for (const auto& [name, value] : options) {
+            if (v->is_string() && v->get<std::string>() == name)
+                return value;
+            expected += std::string(" \"") + name + "\"";
+        }
+        fail(field(key), *v, expected);
+    }
+
+    // A fixed-size array of finite numbers within [min, max].
+    template <int N>
+    glm::vec<N, double> vector(const char* key, const glm::vec<N, double>& fallback,
+                               double min = -HUGE_VAL, double max = HUGE_VAL)
+    {
+        const json* v = get(key);
+        if (v == nullptr)
+            return fallback;
+        return checked_vector<N>(*v, field(key), min, max);
+    }
+
+    template <int N>
+    glm::vec<N, double> checked_vector(const json& v, const std::string& where, double min,
+                                       double max)
+    {
+        std::string expected = "an array of " + std::to_string(N) + " finite numbers";
+        if (!v.is_array() || v.size() != static_cast<size_t>(N))
+            fail(where, v, expected);
+        glm::vec<N, double> out;
+        for (int i = 0; i < N; ++i)
+            out[i] = checked_number(v[i], where + "[" + std::to_string(i) + "]", min, max);
+        return out;
+    }
+
+    double checked_number(const json& v, const std::string& where, double min, double max)
+    {
+        if (!v.is_number())
+            fail(where, v, "a number");
+        double d = v.get<double>();
+        if (!std::isfinite(d) || d < min || d > max) {
+            std::ostringstream expected;
+            expected << "a finite number";
+            if (min != -HUGE_VAL && max != HUGE_VAL)
+                expected << " from " << min << " to " << max;
+            else if (min != -HUGE_VAL)
+                expected << " >= " << min;
+            else if (max != HUGE_VAL)
+                expected << " <= " << max;
+            fail(where, v, expected.str());
+        }
+        return d;
+    }
+
+    // Throws for the first key that nothing read.
+    void finish() const
+    {
+        for (auto it = value_.begin(); it != value_.end(); ++it) {
+            if (seen_.count(it.key()) == 0) {
+                std::string known;
+                for (const auto& k : seen_)
+                    known += (known.empty() ? "" : ", ") + k;
+                throw input_error(file_.string(), ": ", field(it.key().c_str()),
+                                  ": unknown key (expected one of: ", known, ")");
+            }
+        }
+    }
+
+    [[noreturn]] void fail(const std::string& where, const json& v,
+                           const std::string& expected) const
+    {
+        std::string shown = v.dump();
+        if (shown.size() > 60)
+            shown = shown.substr(0, 57) + "...";
+        throw input_error(file_.string(), ": ", where.empty() ? "(top level)" : where, ": got ",
+                          shown, ", expected ", expected);
+    }
+
+    const std::filesystem::path& file() const { return file_; }
+
+private:
+    const json& value_;
+    std::string path_;
+    const std::filesystem::path& file_;
+    std::set<std::string> seen_;
+};
+
+// Each element of an optional array field, with its JSON path.
+template <typename Visit>
+void for_each_element(ObjectReader& parent, const char* key, Visit visit)
+{
+    const json* v = parent.get(key);
+    if (v == nullptr)
+        return;
+    if (!v->is_array())
+        parent.fail(parent.field(key), *v, "an array");
+    for (size_t i = 0; i < v->size(); ++i)
+        visit((*v)[i], parent.field(key) + "[" + std::to_string(i) + "]");
+}
+
+ImageSettings parse_image(ObjectReader& top)
+{
+    ImageSettings image;
+    const json* v = top.get("image");
+    if (v == nullptr)
+        return image;
+    ObjectReader r(*v, "image", top.file());
+    image.width = r.integer("width", image.width, 1, kMaxImageSide);
+    image.height = r.integer("height", image.height, 1, kMaxImageSide);
+    image.background = r.vector<4>("background", image.background);
+    r.finish();
+    if (static_cast<long long>(image.width) * image.height > kMaxImagePixels)
+        throw input_error(top.file().string(), ": image: ", image.width, "x", image.height,
+                          " is ", static_cast<long long>(image.width) * image.height,
+                          " pixels, expected at most ", kMaxImagePixels);
+    return image;
+}
+
+Camera parse_camera(const json& v, const std::filesystem::path& file)
+{
+    Camera c;
+    ObjectReader r(v, "camera", file);
+    c.eye = r.vector<3>("eye", c.eye);
+    c.target = r.vector<3>("target", c.target);
+    c.up = r.vector<3>("up", c.up);
+    c.fovy_deg = r.number("fovy_deg", c.fovy_deg, 1e-3, 179.9);
+    c.near_plane = r.number("near", c.near_plane, 1e-9, HUGE_VAL);
+    c.far_plane = r.number("far", c.far_plane, 1e-9, HUGE_VAL);
+    r.finish();
+    if (!(c.far_plane > c.near_plane))
+        throw input_error(file.string(), ": camera.far: got ", c.far_plane,
+                          ", expected a value greater than camera.near (", c.near_plane, ")");
+    glm::dvec3 forward = c.target - c.eye;
+    if (glm::length(forward) == 0)
+        throw input_error(file.string(), ": camera.target: equals camera.eye, expected a point "
+                                         "the camera can look at");
+    if (glm::length(glm::cross(forward, c.up)) <= 1e-12 * glm::length(forward) * glm::length(c.up))
+        throw input_error(file.string(), ": camera.up: parallel to the viewing direction, "
+                                         "expected a vector that is not");
+    return c;
+}
+
+Light parse_light(const json& v, const std::string& path, const std::filesystem::path& file)
+{
+    Light l;
+    ObjectReader r(v, path, file);
+    l.position = r.vector<4>("position", l.position);
+    if (l.position.w != 0 && l.position.w != 1)
+        r.fail(r.field("position") + "[3]", l.position.w,
+               "0 (directional light) or 1 (point light)");
+    if (l.position.w == 0 && glm::length(glm::dvec3(l.position)) == 0)
+        r.fail(r.field("position"), r.get("position") ? *r.get("position") : json(),
+               "a non-zero direction for a directional light (w = 0)");
+    l.space = r.choice("space", l.space, {{"view", Space::View}, {"world", Space::World}});
+    l.ambient = r.vector<4>("ambient", l.ambient);
+    l.diffuse = r.vector<4>("diffuse", l.diffuse);
+    l.specular = r.vector<4>("specular", l.specular);
+    l.attenuation = r.vector<3>("attenuation", l.attenuation, 0.0);
+    if (l.attenuation == glm::dvec3(0))
+        r.fail(r.field("attenuation"), *r.get("attenuation"),
+               "kc, kl, kq >= 0 and not all 0 (1/(kc + kl*d + kq*d^2) must be finite)");
+    l.range = r.number("range", l.range, 0.0, HUGE_VAL);
+    r.finish();
+    return l;
+}
+
+// The texture fields of a material (see Material in host/scene/scene.h). Fields that only
+// mean something with a map (combine without second_map, ...) are errors without it.
+void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
+{
+    const std::string who = " (material \"" + m.name + "\")";
+    auto map = [&](const char* key) -> std::filesystem::path {
+        const json* v = r.get(key);
+        if (v == nullptr)
+            return {};
+        if (!v->is_string() || v->get<std::string>().empty())
+            r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
+        std::filesystem::path p = v->get<std::string>();
+        return p.is_absolute() ? p : base_dir / p;
+    };
+    auto needs = [&](const char* key, bool ok, const char* what) {
+        if (r.has(key) && !ok)
+            r.fail(r.field(key) + who, *r.get(key),
+                   std::string(key) + " only together with " + what + " (the material has none)");
+    };
+    m.base_map = map("base_map");
+    m.second_map = map("second_map");
+    m.mask_map = map("mask_map");
+    if (!m.second_map.empty() && m.base_map.empty())
+        r.fail(r.field("second_map") + who, *r.get("second_map"),
+               "a base_map too (second_map combines with it)");
+    needs("combine", !m.second_map.empty(), "second_map");
+    needs("mask_threshold", m.has_mask(), "mask_map");
+    needs("texture_mode", m.has_texture(), "base_map");
+    needs("wrap", m.uses_uvs(), "base_map or mask_map");
+    needs("filter", m.uses_uvs(), "base_map or mask_map");
+    needs("uv", m.uses_uvs(), "base_map or mask_map");
+    m.combine = r.choice("combine", m.combine,
+                         {{"multiply", CombineMode::Multiply}, {"add", CombineMode::Add}});
+    if (const json* t = r.get("mask_threshold"))
+        m.mask_threshold = r.checked_number(*t, r.field("mask_threshold") + who, 0.0, 1.0);
+    m.texture_mode = r.choice("texture_mode", m.texture_mode,
+                              {{"modulate", TextureMode::Modulate}, {"replace", TextureMode::Replace}});
+    m.wrap = r.choice("wrap", m.wrap, {{"repeat", WrapMode::Repeat}, {"clamp", WrapMode::Clamp}});
+    m.filter = r.choice("filter", m.filter,
+                        {{"linear", FilterMode::Linear}, {"nearest", FilterMode::Nearest}});
+    m.uv = r.choice("uv", m.uv,
+                    {{"mesh", UvMapping::Mesh}, {"spherical", UvMapping::Spherical},
+                     {"planar", UvMapping::Planar}});
+}
+
+Material parse_material(const json& v, const std::string& path, const std::filesystem::path& file,
+                        const std::filesystem::path& base_dir)
+{
+    Material m;
+    ObjectReader r(v, path, file);
+    m.name = r.string("name", m.name);
+    m.ke = r.vector<4>("Ke", m.ke);
+    m.ka = r.vector<4>("Ka", m.ka);
+    m.kd = r.vector<4>("Kd", m.kd);
+    m.ks = r.vector<4>("Ks", m.ks);
+    m.shininess = r.number("shininess", m.shininess, 0.0, 1e6);
+    parse_material_textures(r, m, base_dir);
+    r.finish();
+    return m;
+}
+
+Object parse_object(const json& v, const std::string& path, const Scene& scene,
+                    const std::filesystem::path& base_dir)
+{
+    Object o;
+    ObjectReader r(v, path, scene.file);
+    if (!r.has("mesh"))
+        throw input_error(scene.file.string(), ": ", path, ".mesh: missing, expected a mesh file "
+                                                           "path (OBJ, PLY, OFF or STL)");
+    std::filesystem::path mesh = r.string("mesh", "");
+    o.mesh = mesh.is_absolute() ? mesh : base_dir / mesh;
+    if (const json* mat = r.get("material")) {
+        if (!mat->is_string())
+            r.fail(r.field("material"), *mat, "a material name (string)");
+        std::string name = mat->get<std::string>();
+        o.material = -1;
+        for (size_t i = 0; i < scene.materials.size(); ++i)
+            if (scene.materials[i].name == name)
+                o.material = static_cast<int>(i);
+        if (o.material < 0) {
+            std::string names;
+            for (const auto& m : scene.materials)
+                names += (names.empty() ? "\"" : ", \"") + m.name + "\"";
+            throw input_error(scene.file.string(), ": ", r.field("material"), ": no material named \"",
+                              name, "\" (the scene's materials: ", names, ")");
+        }
+    }
+    if (const json* t = r.get("transform")) {
+        ObjectReader tr(*t, r.field("transform"), scene.file);
+        o.transform.translate = tr.vector<3>("translate", o.transform.translate);
+        if (tr.has("rotate")) {
+            glm::dvec4 rot = tr.vector<4>("rotate", glm::dvec4(0, 1, 0, 0));
+            o.transform.rotate_axis = glm::dvec3(rot);
+            o.transform.rotate_deg = rot.w;
+            if (glm::length(o.transform.rotate_axis) == 0 && rot.w != 0)
+                tr.fail(tr.field("rotate"), *tr.get("rotate"),
+                        "[axis x, y, z, degrees] with a non-zero axis");
+        }
+        if (const json* s = tr.get("scale")) {
+            if (s->is_number()) {
+                double k = tr.checked_number(*s, tr.field("scale"), -HUGE_VAL, HUGE_VAL);
+                o.transform.scale = glm::dvec3(k);
+            } else {
+                o.transform.scale = tr.checked_vector<3>(*s, tr.field("scale"), -HUGE_VAL, HUGE_VAL);
+            }
+            if (o.transform.scale.x * o.transform.scale.y * o.transform.scale.z == 0)
+                tr.fail(tr.field("scale"), *s, "a non-zero scale (a number or 3 numbers)");
+        }
+        tr.finish();
+    }
+    o.cull_back = r.choice("cull", false, {{"none", false}, {"back", true}});
+    r.finish();
+    return o;
+}
+
+ShadingSettings parse_shading(ObjectReader& top)
+{
+    ShadingSettings s;
+    const json* v = top.get("shading");
+    if (v == nullptr)
+        return s;
+    ObjectReader r(*v, "shading", top.file());
+    s.space = r.choice("space", s.space, {{"view", Space::View}, {"world", Space::World}});
+    s.mode = r.choice("mode", s.mode,
+                      {{"pixel", ShadingMode::Pixel},
+                       {"vertex", ShadingMode::Vertex},
+                       {"compare", ShadingMode::Compare}});
+    s.precision = r.choice("precision", s.precision,
+                           {{"precise", Precision::Precise},
+                            {"fast", Precision::Fast},
+                            {"double", Precision::Double}});
+    s.power = r.choice("power", s.power,
+                       {{"stable", PowerFormula::Stable}, {"naive", PowerFormula::Naive}});
+    r.finish();
+    return s;
+}
+
+} // namespace
+
+Scene parse_scene(const json& document, const std::filesystem::path& file,
+                  const std::filesystem::path& base_dir)
+{
+    Scene scene;
+    scene.file = file;
+    ObjectReader top(document, "", scene.file);
+    scene.image = parse_image(top);
+    if (const json* c = top.get("camera"))
+        scene.camera = parse_camera(*c, scene.file);
+    if (top.has("lights")) {
+        for_each_element(top, "lights", [&](const json& v, const std::string& path) {
+            scene.lights.push_back(parse_light(v, path, scene.file));
+        });
+    } else {
+        // One white directional light from above right, behind the viewer.
+        Light headlight;
+        headlight.position = glm::dvec4(glm::normalize(glm::dvec3(1, 1, 1)), 0);
+        headlight.ambient = glm::dvec4(0.1, 0.1, 0.1, 0);
+        scene.lights.push_back(headlight);
+    }
+    for_each_element(top, "materials", [&](const json& v, const std::string& path) {
+        scene.materials.push_back(parse_material(v, path, scene.file, base_dir));
+        for (size_t i = 0; i + 1 < scene.materials.size(); ++i)
+            if (scene.materials[i].name == scene.materials.back().name)
+                throw input_error(scene.file.string(), ": ", path, ".name: \"",
+                                  scene.materials.back().name, "\" is already the name of materials[",
+                                  i, "], expected a unique name");
+    });
+    if (scene.materials.empty())
+        scene.materials.push_back(Material{});
+    if (!top.has("objects"))
+        throw input_error(scene.file.string(), ": objects: missing, expected an array of objects "
+                                               "such as [{\"mesh\": \"sphere.obj\"}]");
+    for_each_element(top, "objects", [&](const json& v, const std::string& path) {
+        scene.objects.push_back(parse_object(v, path, scene, base_dir));
+    });
+    if (scene.objects.empty())
+        throw input_error(scene.file.string(), ": objects: empty, expected at least one object");
+    scene.shading = parse_shading(top);
+    scene.light_cutoff = top.number("light_cutoff", 0.0, 0.0, HUGE_VAL);
+    top.finish();
+    return scene;
+}
+
+namespace {
+
+// Follows a JSON document's structure as the parser reads it, so that an error the
+// parser reports without a field (a number too large for a double, such as 1e999) can be
+// named by its path ("materials[0].shininess").
+class PathTracker : public nlohmann::json_sax<json> {
+public:
+    std::string path, token;
+    bool failed = false;
+
+    bool null() override { return value(); }
+    bool boolean(bool) override { return value(); }
+    bool number_integer(number_integer_t) override { return value(); }
+    bool number_unsigned(number_unsigned_t) override { return value(); }
+    bool number_float(number_float_t, const string_t&) override { return value(); }
+    bool string(string_t&) override { return value(); }
+    bool binary(binary_t&) override { return value(); }
+    bool start_object(std::size_t) override { return open(false); }
+    bool start_array(std::size_t) override { return open(true); }
+    bool key(string_t& k) override
+    {
+        frames_.back().key = k;
+        return true;
+    }
+    bool end_object() override { return close(); }
+    bool end_array() override { return close(); }
+    bool parse_error(std::size_t, const std::string& last_token, const nlohmann::detail::exception&) override
+    {
+        value(); // the value that failed is the next element of an array
+        failed = true;
+        token = last_token;
+        for (const Frame& f : frames_)
+            path += f.array ? "[" + std::to_string(f.index) + "]" : (path.empty() ? "" : ".") + f.key;
+        return false;
+    }
+
+private:
+    struct Frame {
+        bool array;
+        long long index = -1;
+        std::string key;
+    };
+    bool value()
+    {
+        if (!frames_.empty() && frames_.back().array)
+            ++frames_.back().index;
+        return true;
+    }
+    bool open(bool array)
+    {
+        value();
+        frames_.push_back({array, -1, {}});
+        return true;
+    }
+    bool close()
+    {
+        frames_.pop_back();
+        return true;
+    }
+    std::vector<Frame> frames_;
+};
+
+} // namespace
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& where)
+{
+    try {
+        return json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw input_error(where, ": malformed JSON at byte ", e.byte, ": ", e.what());
+    } catch (const json::exception& e) {
+        // A number out of range of a double (out_of_range 406): find which field it is.
+        PathTracker tracker;
+        json::sax_parse(text, &tracker);
+        if (tracker.failed)
+            throw input_error(where, ": ", tracker.path.empty() ? "(top level)" : tracker.path, ": got ",
+                              tracker.token, ", expected a finite number (it is out of the range of a double)");
+        throw input_error(where, ": malformed JSON: ", e.what());
+    }
+}
+
+Scene load_scene(const std::filesystem::path& file)
+{
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec))
+        throw input_error(file.string(), ": cannot open scene file (",
+                          std::filesystem::exists(file, ec) ? "not a regular file" : "no such file", ")");
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+        throw input_error(file.string(), ": cannot open scene file (not readable)");
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    return parse_scene(parse_json_text(text, file.string()), file, file.parent_path());
+}
+
+Camera frame_bounding_sphere(const glm::dvec3& centre, double radius, double aspect)
+{
+    Camera c;
+    radius = radius > 0 ? radius : 1;
+    double half_fovy = glm::radians(c.fovy_deg) / 2;
+    double half_fovx = std::atan(std::tan(half_fovy) * aspect);
+    double distance = radius / std::sin(std::min(half_fovy, half_fovx)) * 1.1;
+    c.target = centre;
+    c.eye = centre + glm::dvec3(0, 0, distance);
+    c.near_plane = std::max(distance - 2 * radius, distance * 1e-3);
+    c.far_plane = distance + 2 * radius;
+    return c;
+}
+
+void parse_size(const std::string& text, int& width, int& height)
+{
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    std::istringstream in(text);
+    if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> extra) || w < 1 || h < 1 ||
+        w > kMaxImageSide || h > kMaxImageSide || static_cast<long long>(w) * h > kMaxImagePixels)
+        throw input_error("--size: got \"", text, "\", expected WxH with 1 <= W, H <= ",
+                          kMaxImageSide, " and at most ", kMaxImagePixels, " pixels");
+    width = w;
+    height = h;
+}
+
+} // namespace clshade

@@ -1,0 +1,139 @@
+// The scene file: what a user writes (JSON), parsed strictly into plain structs.
+//
+// Every field has a documented default (README, "Scene file"); unknown keys are errors.
+// Parsing checks each value where it is read and throws InputError naming the file, the
+// field (a JSON path such as lights[0].attenuation), the value and what was expected.
+#pragma once
+
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <nlohmann/json_fwd.hpp>
+
+namespace clshade {
+
+struct ImageSettings {
+    int width = 1280;
+    int height = 720;
+    glm::dvec4 background{0, 0, 0, 1};
+};
+
+// gluLookAt(eye, target, up) followed by gluPerspective(fovy_deg, width/height, near, far).
+struct Camera {
+    glm::dvec3 eye{0, 0, 3};
+    glm::dvec3 target{0, 0, 0};
+    glm::dvec3 up{0, 1, 0};
+    double fovy_deg = 45;
+    double near_plane = 0.1;
+    double far_plane = 100;
+};
+
+enum class Space { View, World };
+
+struct Light {
+    glm::dvec4 position{0, 0, 1, 0}; // w = 1 point light, w = 0 directional (towards the light)
+    Space space = Space::View;
+    glm::dvec4 ambient{0, 0, 0, 1};
+    glm::dvec4 diffuse{1, 1, 1, 1};
+    glm::dvec4 specular{1, 1, 1, 1};
+    glm::dvec3 attenuation{1, 0, 0}; // kc, kl, kq
+    double range = std::numeric_limits<double>::infinity();
+};
+
+enum class WrapMode { Repeat, Clamp };
+enum class FilterMode { Linear, Nearest };
+enum class TextureMode { Modulate, Replace };
+enum class CombineMode { Multiply, Add };
+// Where texture coordinates come from: the mesh file, or generated on the host from the
+// object-space position (see host/texture/texture.h, generate_uvs).
+enum class UvMapping { Mesh, Spherical, Planar };
+
+struct Material {
+    std::string name = "default";
+    glm::dvec4 ke{0, 0, 0, 1};
+    glm::dvec4 ka{0.2, 0.2, 0.2, 0};
+    glm::dvec4 kd{0.8, 0.8, 0.8, 0};
+    glm::dvec4 ks{0.5, 0.5, 0.5, 0};
+    double shininess = 32;
+
+    // Textures (host/texture/texture.h). Paths are resolved against the scene file's folder;
+    // empty means none. modulate: colour = Ke + (ambient + diffuse + specular) * T,
+    // replace: colour = T (unlit), where T = base, or base * second / base + second.
+    // The mask discards fragments where texture2D(mask_map, uv).r >= mask_threshold.
+    std::filesystem::path base_map, second_map, mask_map;
+    CombineMode combine = CombineMode::Multiply; // how second_map joins base_map
+    double mask_threshold = 0.6;
+    TextureMode texture_mode = TextureMode::Modulate;
+    WrapMode wrap = WrapMode::Repeat;     // for every map of the material
+    FilterMode filter = FilterMode::Linear;
+    UvMapping uv = UvMapping::Mesh;
+
+    bool has_texture() const { return !base_map.empty(); } // the kernels sample it
+    bool has_mask() const { return !mask_map.empty(); }    // the rasterizer tests it
+    bool uses_uvs() const { return has_texture() || has_mask(); }
+};
+
+struct Transform {
+    glm::dvec3 translate{0, 0, 0};
+    glm::dvec3 rotate_axis{0, 1, 0};
+    double rotate_deg = 0;
+    glm::dvec3 scale{1, 1, 1};
+};
+
+struct Object {
+    std::filesystem::path mesh; // absolute, or relative to the working directory
+    int material = 0;           // index into Scene::materials
+    Transform transform;
+    bool cull_back = false;
+};
+
+enum class ShadingMode { Pixel, Vertex, Compare };
+enum class Precision { Precise, Fast, Double };
+enum class PowerFormula { Stable, Naive };
+
+struct ShadingSettings {
+    Space space = Space::View;
+    ShadingMode mode = ShadingMode::Pixel;
+    Precision precision = Precision::Precise;
+    PowerFormula power = PowerFormula::Stable;
+};
+
+struct Scene {
+    std::filesystem::path file; // the scene file, for messages
+    ImageSettings image;
+    std::optional<Camera> camera; // absent: frame the objects' bounding sphere
+    std::vector<Light> lights;
+    std::vector<Material> materials;
+    std::vector<Object> objects;
+    ShadingSettings shading;
+    double light_cutoff = 0; // skip a light where its contribution cannot exceed this
+};
+
+// Parses JSON text; malformed text and numbers out of the range of a double throw
+// InputError naming `where` (a file name, or a file and line) and the field.
+nlohmann::json parse_json_text(const std::string& text, const std::string& where);
+
+// Reads and validates a scene file. Relative mesh paths resolve against its folder.
+Scene load_scene(const std::filesystem::path& file);
+
+// Validates a parsed scene document; `file` names it in messages, `base_dir` resolves
+// relative paths.
+Scene parse_scene(const nlohmann::json& document, const std::filesystem::path& file,
+                  const std::filesystem::path& base_dir);
+
+// The camera that frames a bounding sphere: looks at its centre down -Z from far enough
+// that the sphere fits the vertical and horizontal fields of view of `aspect`.
+Camera frame_bounding_sphere(const glm::dvec3& centre, double radius, double aspect);
+
+// The largest image side clshade accepts, and the largest pixel count.
+inline constexpr int kMaxImageSide = 32768;
+inline constexpr long long kMaxImagePixels = 16384LL * 16384LL;
+
+// Parses "WxH" (as --size takes it) into width and height; throws InputError.
+void parse_size(const std::string& text, int& width, int& height);
+
+} // namespace clshade

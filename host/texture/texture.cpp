@@ -1,0 +1,231 @@
+#include "host/texture/texture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include <OpenImageIO/imageio.h>
+
+#include "host/common/errors.h"
+
+namespace clshade {
+namespace {
+
+// What a material's field is called in messages: `scene.json: materials[1] "brick".base_map`.
+std::string material_field(const Scene& scene, size_t material, const char* field)
+{
+    return scene.file.string() + ": materials[" + std::to_string(material) + "] \"" +
+           scene.materials[material].name + "\"." + field;
+}
+
+using ImageSource = std::function<TextureImage(const std::filesystem::path&, const std::string&)>;
+
+// Binds the scene's materials to their images, asking `source` for each file once. All
+// images are loaded first: the buffer is RGBA8 only when every one of them is 8-bit.
+std::shared_ptr<const SceneTextures> bind_textures(const Scene& scene, const ImageSource& source)
+{
+    bool any = false;
+    for (const Material& m : scene.materials)
+        any = any || m.uses_uvs();
+    if (!any)
+        return nullptr;
+    struct Loaded {
+        std::filesystem::path file;
+        std::string who;
+        TextureImage image;
+    };
+    std::vector<Loaded> images;
+    auto index_of = [&](const std::filesystem::path& file) {
+        for (size_t k = 0; k < images.size(); ++k)
+            if (images[k].file == file)
+                return k;
+        return images.size();
+    };
+    for (size_t i = 0; i < scene.materials.size(); ++i) {
+        const Material& m = scene.materials[i];
+        const std::pair<const std::filesystem::path*, const char*> maps[] = {
+            {&m.base_map, "base_map"}, {&m.second_map, "second_map"}, {&m.mask_map, "mask_map"}};
+        for (const auto& [file, field] : maps)
+            if (!file->empty() && index_of(*file) == images.size()) {
+                const std::string who = material_field(scene, i, field);
+                images.push_back({*file, who, source(*file, who)});
+            }
+    }
+    bool eight_bit = true;
+    for (const Loaded& l : images)
+        eight_bit = eight_bit && l.image.eight_bit;
+    auto t = std::make_shared<SceneTextures>(eight_bit);
+    std::vector<ClsTextureBinding> placed;
+    for (Loaded& l : images) {
+        placed.push_back(t->add(l.image, l.who));
+        t->files.push_back(l.file);
+        l.image = TextureImage{}; // its texels are in the buffer now
+    }
+    for (size_t i = 0; i < scene.materials.size(); ++i) {
+        const Material& m = scene.materials[i];
+        const uint32_t sampler = (m.wrap == WrapMode::Clamp ? CLS_TEX_CLAMP : 0u) |
+                                 (m.filter == FilterMode::Nearest ? CLS_TEX_NEAREST : 0u);
+        auto bind = [&](const std::filesystem::path& file) {
+            if (file.empty())
+                return ClsTextureBinding{0, 1, 1, 0}; // absent: white, and a safe 1x1 size
+            ClsTextureBinding b = placed[index_of(file)];
+            b.flags = CLS_TEX_PRESENT | sampler;
+            return b;
+        };
+        ClsMaterialTextures mt{};
+        mt.base = bind(m.base_map);
+        mt.second = bind(m.second_map);
+        mt.mode = (m.texture_mode == TextureMode::Replace ? CLS_TEX_REPLACE : 0u) |
+                  (m.combine == CombineMode::Add && !m.second_map.empty() ? CLS_TEX_ADD : 0u);
+        t->materials.push_back(mt);
+        t->masks.push_back(bind(m.mask_map));
+        t->mask_thresholds.push_back(m.mask_threshold);
+        t->any_texture = t->any_texture || m.has_texture();
+        t->any_second = t->any_second || !m.second_map.empty();
+        t->any_mask = t->any_mask || m.has_mask();
+    }
+    // OpenCL buffers may not be empty.
+    if (t->texels8.empty())
+        t->texels8.push_back(0);
+    if (t->texels.empty())
+        t->texels.assign(4, 0.0f);
+    return t;
+}
+
+} // namespace
+
+TextureImage load_texture(const std::filesystem::path& file, const std::string& who)
+{
+    const std::string name = file.string();
+    const char* expected = "expected an image file (PNG, JPEG, TIFF or EXR)";
+    std::error_code ec;
+    if (!std::filesystem::exists(file, ec))
+        throw input_error(who, ": \"", name, "\": no such file, ", expected);
+    if (!std::filesystem::is_regular_file(file, ec))
+        throw input_error(who, ": \"", name, "\": not a regular file, ", expected);
+    if (std::filesystem::file_size(file, ec) == 0 && !ec)
+        throw input_error(who, ": \"", name, "\": the file is empty (0 bytes), ", expected);
+    // Straight alpha, as stored: OpenImageIO would otherwise premultiply PNG and TIFF
+    // colours by alpha, which an OpenGL texture does not.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(name, &config);
+    if (!in) {
+        std::string why = OIIO::geterror();
+        throw input_error(who, ": \"", name, "\": cannot read the image (",
+                          why.empty() ? "unknown format" : why, "), ", expected);
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+        throw input_error(who, ": \"", name, "\": the image is ", spec.width, "x", spec.height,
+                          " with ", spec.nchannels, " channels, expected a non-empty image");
+    if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide)
+        throw input_error(who, ": \"", name, "\": the image is ", spec.width, "x", spec.height,
+                          ", expected at most ", kMaxTextureSide, " texels a side");
+    const int w = spec.width, h = spec.height, nc = spec.nchannels;
+    const size_t pixels = static_cast<size_t>(w) * h;
+    // 8-bit images convert as OpenGL's unsigned normalised bytes, value / 255 in float.
+    const bool bytes = spec.format == OIIO::TypeDesc::UINT8;
+    std::vector<float> source(pixels * nc);
+    bool ok;
+    if (bytes) {
+        std::vector<uint8_t> raw(pixels * nc);
+        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, raw.data());
+        for (size_t i = 0; i < raw.size(); ++i)
+            source[i] = static_cast<float>(raw[i]) / 255.0f;
+    } else {
+        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, source.data());
+    }
+    if (!ok)
+        throw input_error(who, ": \"", name, "\": cannot read the image: ", in->geterror());
+
+    TextureImage t;
+    t.width = w;
+    t.height = h;
+    t.eight_bit = bytes;
+    t.rgba.resize(pixels * 4);
+    for (int y = 0; y < h; ++y) {
+        // OpenImageIO gives the top row first; texture row 0 is the bottom one.
+        const float* row = &source[static_cast<size_t>(h - 1 - y) * w * nc];
+        float* out = &t.rgba[static_cast<size_t>(y) * w * 4];
+        for (int x = 0; x < w; ++x) {
+            const float* p = row + static_cast<size_t>(x) * nc;
+            float* q = out + static_cast<size_t>(x) * 4;
+            const bool rgb = nc >= 3;
+            q[0] = p[0];
+            q[1] = rgb ? p[1] : p[0];
+            q[2] = rgb ? p[2] : p[0];
+            q[3] = nc == 2 ? p[1] : nc >= 4 ? p[3] : 1.0f;
+            for (int c = 0; c < 4; ++c)
+                if (!std::isfinite(q[c]))
+                    throw input_error(who, ": \"", name, "\": texel (", x, ", ", h - 1 - y,
+                                      ") channel ", c, " is ", q[c], ", expected finite values");
+        }
+    }
+    return t;
+}
+
+ClsTextureBinding SceneTextures::add(const TextureImage& image, const std::string& who)
+{
+    CLS_CHECK(image.width > 0 && image.height > 0 &&
+              image.rgba.size() == static_cast<size_t>(image.width) * image.height * 4);
+    CLS_CHECK(!rgba8 || image.eight_bit);
+    const size_t first = rgba8 ? texels8.size() : texels.size() / 4;
+    const size_t count = static_cast<size_t>(image.width) * image.height;
+    if (first + count > kMaxSceneTexels)
+        throw input_error(who, ": the scene's textures would hold ", first + count,
+                          " texels, expected at most ", kMaxSceneTexels);
+    if (rgba8) {
+        texels8.reserve(first + count);
+        for (size_t i = 0; i < count; ++i) {
+            uint32_t packed = 0;
+            for (int c = 0; c < 4; ++c)
+                packed |= static_cast<uint32_t>(std::lround(image.rgba[4 * i + c] * 255.0f)) << (8 * c);
+            texels8.push_back(packed);
+        }
+    } else {
+        texels.insert(texels.end(), image.rgba.begin(), image.rgba.end());
+    }
+    return ClsTextureBinding{static_cast<uint32_t>(first), static_cast<uint32_t>(image.width),
+                             static_cast<uint32_t>(image.height), CLS_TEX_PRESENT};
+}
+
+ClsTexelStore SceneTextures::store() const
+{
+    return rgba8 ? ClsTexelStore{nullptr, texels8.data()} : ClsTexelStore{texels.data(), nullptr};
+}
+
+size_t SceneTextures::bytes() const
+{
+    return rgba8 ? texels8.size() * sizeof(uint32_t) : texels.size() * sizeof(float);
+}
+
+std::shared_ptr<const SceneTextures> load_scene_textures(const Scene& scene)
+{
+    return bind_textures(scene, load_texture);
+}
+
+std::shared_ptr<const SceneTextures> bind_scene_textures(
+    const Scene& scene, const std::vector<std::pair<std::filesystem::path, TextureImage>>& images)
+{
+    return bind_textures(scene, [&](const std::filesystem::path& file, const std::string& who) {
+        for (const auto& [path, image] : images)
+            if (path == file)
+                return image;
+        throw input_error(who, ": \"", file.string(), "\": no such image was given");
+    });
+}
+
+std::string texture_variant_options(const SceneTextures* textures)
+{
+    if (!kernel_samples_textures(textures))
+        return "";
+    std::string o = " -DCLS_TEXTURES";
+    if (textures->rgba8)
+        o += " -DCLS_TEX_RGBA8";
+    if (textures->any_second)
+        o += " -DCLS_TEX_SECOND";
+    return o;
+}
+
+} // namespace clshade
