@@ -5,7 +5,7 @@
 add_library(clshade_bench_support STATIC bench_support.cpp)
 target_link_libraries(clshade_bench_support PUBLIC clshade_testing PRIVATE clshade_warnings)
 
-# The performance benchmark (issue 6): `clshade-bench --out bench/results`.
+# The performance benchmark: `clshade-bench --out bench/results`.
 add_executable(clshade-bench clshade_bench.cpp)
 target_link_libraries(clshade-bench PRIVATE clshade_bench_support clshade_warnings)
 target_compile_definitions(clshade-bench PRIVATE CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -15,19 +15,19 @@ if(TARGET clshade-glref)
   add_dependencies(clshade-bench clshade-glref)
 endif()
 
-# The accuracy benchmarks (issue 5): the stress suite at full size, and precision modes
+# The accuracy benchmarks: the stress suite at full size, and precision modes
 # against double at 1080p.
 add_executable(stress_bench stress_bench.cpp)
 target_link_libraries(stress_bench PRIVATE clshade_testing clshade_warnings)
 add_executable(precision_bench precision_bench.cpp)
 target_link_libraries(precision_bench PRIVATE clshade_testing clshade_warnings)
 
-# Per-vertex against per-pixel shading (issue 3): the tessellation sweep and the mesh rows,
+# Per-vertex against per-pixel shading: the tessellation sweep and the mesh rows,
 # `clshade-bench-vertex OUTDIR [--scene SCENE.json]...`.
 add_executable(clshade-bench-vertex vertex_sweep.cpp)
 target_link_libraries(clshade-bench-vertex PRIVATE clshade_bench_support CLI11::CLI11 clshade_warnings)
 
-# Batch throughput and memory (issue 7): `cmake --build BUILD --target batch_bench` runs
+# Batch throughput and memory: `cmake --build BUILD --target batch_bench` runs
 # bench/batch_bench.sh (100 bunny lighting variations at 1080p as one batch against 100
 # renders, and peak RSS of 1000 small jobs against 10).
 add_custom_target(batch_bench

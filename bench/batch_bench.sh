@@ -1,5 +1,5 @@
 #!/bin/sh
-# Batch throughput and memory (issue 7):
+# Batch throughput and memory:
 #   1. 100 lighting variations of a mesh at 1920x1080 as one `clshade batch` (one
 #      rasterization, the kernel built once, shading overlapped with PNG writing) against
 #      the same 100 renders as separate `clshade render` runs;

@@ -39,6 +39,7 @@ add_library(clshade_engine STATIC
   opencl/kernel_sources.cpp
   opencl/opencl_runtime.cpp
   opencl/shade_pixels_launch.cpp
+  render/memory_budget.cpp
   render/renderer.cpp
   render/vertex_render.cpp
   shade/pixel_shader.cpp

@@ -4,8 +4,9 @@
  * floor the shading kernel is measured against. CLS_CHUNK: pixels per work-item, as in
  * shade_pixels.cl. */
 #include "diagnostics.h"
+#include "layout.h"
 #ifndef CLS_CHUNK
-#define CLS_CHUNK 16
+#define CLS_CHUNK CLS_CHUNK_PIXELS
 #endif
 
 #include "chunk_prefetch.h"

@@ -89,9 +89,8 @@
 #endif
 
 #ifndef CLS_CHUNK
-#define CLS_CHUNK 16 /* pixels per work-item: a multiple of CLS_LANES (host: set_chunk_pixels) */
+#define CLS_CHUNK CLS_CHUNK_PIXELS /* pixels per work-item: a multiple of CLS_LANES (host: set_chunk_pixels) */
 #endif
-#define CLS_TILE 16
 
 /* The material of every lane: broadcast when the lanes share one (the common case, and
  * the only one with CLS_SINGLE_MATERIAL), gathered lane by lane otherwise. */

@@ -50,20 +50,8 @@
 
 #include "shading_model.h"
 
-#define CLS_CHUNK 16
-
-/* One object as the vertex kernel sees it (host/shade/vertex_shader.h has the same layout and
- * static_asserts it). Matrices are row-major: to_space rows are (m00 m01 m02 t0) ..., so a
- * position maps to (row0 . (p, 1), row1 . (p, 1), row2 . (p, 1)); normal_matrix rows are
- * (n00 n01 n02 0) ... */
-typedef struct ClsVertexObject {
-    float to_space[12];
-    float normal_matrix[12];
-    uint first_vertex; /* into the concatenated vertex planes */
-    uint vertex_count;
-    uint material;
-    uint pad;
-} ClsVertexObject;
+#define CLS_CHUNK CLS_CHUNK_PIXELS
+/* ClsVertexObject: kernels/layout.h */
 
 __kernel void shade_vertices(__global const ClsFrame* frame, __global const ClsMaterial* materials,
                              __global const ClsLight* lights,

@@ -72,8 +72,7 @@ using std::log1p;
 using std::sqrt;
 #endif
 
-/* Sentinel in the G-buffer's material plane: nothing covers this pixel. */
-#define CLS_NO_MATERIAL 0xFFFFFFFFu
+#include "layout.h"
 
 /* One light as the kernels see it, after the host has resolved the scene file:
  * position in view space (w = 1 point, w = 0 directional with xyz the unit direction

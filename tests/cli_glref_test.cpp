@@ -2,9 +2,9 @@
 // OSMesa, bench/glref) running the classic GLSL shaders, on a real mesh nobody here made
 // (meshes/spot.obj, Keenan Crane's public-domain cow, with its texture spot_texture.png).
 //
-// Tolerances. Lighting (issue 2): on the pixels both cover, colour within 2/255 on at least
+// Tolerances. Lighting: on the pixels both cover, colour within 2/255 on at least
 // 99.9 % of them; coverage differs on at most 0.5 % of the covered pixels (edge pixels).
-// Textures and the mask (issue 4): within 2/255 on at least 99.5 % (texture filtering
+// Textures and the mask: within 2/255 on at least 99.5 % (texture filtering
 // precision differs between implementations), coverage as above. Measured here at 640x400:
 // 99.987 % (nearest: a sample within rounding of a texel edge picks the other texel) to
 // 100 %; at 1280x720 see bench/glref/README.md.

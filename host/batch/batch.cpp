@@ -24,6 +24,7 @@
 #include "host/common/errors.h"
 #include "host/image/image.h"
 #include "host/batch/progress.h"
+#include "host/render/memory_budget.h"
 #include "host/render/renderer.h"
 
 namespace clshade {
@@ -366,26 +367,6 @@ PixelFormat format_for(const std::string& output)
     return lower_extension(output) == ".exr" ? PixelFormat::Float : PixelFormat::Rgba8;
 }
 
-// Refuses, before anything is allocated, a job whose buffers would not fit in
-// --max-memory: the G-buffer, the image and, with --reference, the float copy and the
-// double reference (4 doubles and a flag a pixel), as `clshade render` counts them.
-void check_job_memory(const Scene& scene, const BatchJob& job, const std::string& file,
-                      const BatchOptions& options)
-{
-    const int w = scene.image.width, h = scene.image.height;
-    const size_t gbuffer = GBuffer::bytes_for(w, h, scene.shading.mode != ShadingMode::Pixel);
-    const size_t pixels = GBuffer::bytes_for(w, h, false) / (9 * 4); // padded rows
-    const size_t image = pixels * (format_for(job.output) == PixelFormat::Float ? 16 : 4);
-    const size_t reference = options.reference ? pixels * (16 + 4 * 8 + 1) : 0;
-    const size_t total = gbuffer + image + reference;
-    if (total > options.max_memory)
-        throw input_error(file, ": ", job.where, ": ", w, "x", h, " would need ", total >> 20, " MiB (G-buffer ",
-                          gbuffer >> 20, " MiB, image ", image >> 20, " MiB",
-                          reference ? ", reference " + std::to_string(reference >> 20) + " MiB" : "",
-                          "), more than the memory limit of ", options.max_memory >> 20,
-                          " MiB (--max-memory)");
-}
-
 } // namespace
 
 std::vector<std::string> override_path(const std::string& key)
@@ -698,7 +679,9 @@ BatchSummary run_batch(const BatchOptions& options)
             w->started = Clock::now();
             try {
                 ResolvedJob r = resolve_job(jf, jf.jobs[p.job], options.reference);
-                check_job_memory(r.scene, jf.jobs[p.job], jf.file.string(), options);
+                check_memory({r.scene.image.width, r.scene.image.height, r.scene.shading.mode != ShadingMode::Pixel,
+                              format_for(jf.jobs[p.job].output), false, options.reference},
+                             options.max_memory, jf.file.string() + ": " + jf.jobs[p.job].where);
                 w->hash = r.hash;
                 w->geometry = r.geometry;
                 w->full_render = r.full_render;

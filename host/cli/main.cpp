@@ -20,6 +20,7 @@
 #include "host/batch/batch.h"
 #include "host/common/errors.h"
 #include "host/image/image.h"
+#include "host/render/memory_budget.h"
 #include "host/render/renderer.h"
 
 namespace clshade {
@@ -112,28 +113,6 @@ size_t parse_memory(const std::string& text)
     if (!(value > 0) || scale < 0 || !std::isfinite(value * scale))
         throw input_error("--max-memory: got \"", text, "\", expected a size such as 512M or 4G");
     return static_cast<size_t>(value * scale);
-}
-
-// Refuses, before anything is allocated, a render whose pixel buffers would not fit in
-// --max-memory: the G-buffer, the image, with --gbuffer-out the interleaved EXR rows, and
-// with --reference a float copy of the image and the double reference (4 doubles and a
-// flag per pixel). `what` names the size's origin in the message.
-void check_memory(int width, int height, const RenderRequest& request, bool gbuffer_out,
-                  const std::string& what)
-{
-    const size_t pixels = GBuffer::bytes_for(width, height, false) / (9 * 4); // padded
-    const size_t gbuffer = GBuffer::bytes_for(width, height, false);
-    const size_t image = pixels * (request.format == PixelFormat::Float ? 16 : 4);
-    const size_t exr = gbuffer_out ? static_cast<size_t>(width) * height * 10 * 4 : 0;
-    const size_t reference = request.reference ? pixels * (16 + 4 * 8 + 1) : 0;
-    const size_t total = gbuffer + image + exr + reference;
-    if (total > request.max_memory)
-        throw input_error(what, ": ", width, "x", height, " would need ", total >> 20, " MiB (G-buffer ",
-                          gbuffer >> 20, " MiB, image ", image >> 20, " MiB",
-                          exr ? ", G-buffer file " + std::to_string(exr >> 20) + " MiB" : "",
-                          reference ? ", reference " + std::to_string(reference >> 20) + " MiB" : "",
-                          "), more than the memory limit of ", request.max_memory >> 20,
-                          " MiB (--max-memory)");
 }
 
 void apply_precision(Scene& scene, const std::string& precision)
@@ -234,8 +213,9 @@ int run_render(const std::string& scene_file, const std::string& size, const std
     request.format = format_for(o.output);
     request.max_memory = parse_memory(o.max_memory);
     request.gbuffer_out = gbuffer_out;
-    check_memory(scene.image.width, scene.image.height, request, !gbuffer_out.empty(),
-                 size.empty() ? scene_file + ": image" : "--size " + size);
+    check_memory({scene.image.width, scene.image.height, scene.shading.mode != ShadingMode::Pixel, request.format,
+                  !gbuffer_out.empty(), request.reference},
+                 request.max_memory, size.empty() ? scene_file + ": image" : "--size " + size);
     Renderer renderer(o.device);
     renderer.set_max_memory(request.max_memory);
     RenderReport report;
@@ -265,7 +245,8 @@ int run_shade(const std::string& gbuffer_file, const std::string& scene_file, co
     GBuffer gbuffer = read_gbuffer_exr(gbuffer_file, request.max_memory);
     scene.image.width = gbuffer.width;
     scene.image.height = gbuffer.height;
-    check_memory(gbuffer.width, gbuffer.height, request, false, gbuffer_file);
+    check_memory({gbuffer.width, gbuffer.height, false, request.format, false, request.reference}, request.max_memory,
+                 gbuffer_file);
     for (int y = 0; y < gbuffer.height; ++y)
         for (int x = 0; x < gbuffer.width; ++x) {
             const uint32_t m = gbuffer.material[gbuffer.index(x, y)];

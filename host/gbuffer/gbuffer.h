@@ -7,15 +7,16 @@
 #include <string>
 
 #include "host/common/aligned.h"
+#include "kernels/layout.h"
 
 namespace clshade {
 
 // Pixels per work-item chunk in the shading kernels; every plane's rows are padded to a
 // multiple of it, and padding pixels are uncovered.
-inline constexpr int kChunk = 16;
+inline constexpr int kChunk = CLS_CHUNK_PIXELS;
 
 // Sentinel of the material plane: nothing covers this pixel (same as CLS_NO_MATERIAL).
-inline constexpr uint32_t kNoMaterial = 0xFFFFFFFFu;
+inline constexpr uint32_t kNoMaterial = CLS_NO_MATERIAL;
 
 struct GBuffer {
     int width = 0;

@@ -27,13 +27,13 @@ std::string read_kernel_file(std::string_view name)
     return std::string(text);
 }
 
-} // namespace
-
-std::string kernel_program_source(std::string_view name)
+// Appends kernels/`name` with each `#include "x.h"` line replaced by x.h's own expansion
+// between #line markers (headers that include headers nest; their include guards keep a
+// header included twice to one copy).
+void append_expanded(std::string_view name, std::ostringstream& out)
 {
     static const std::regex include_line(R"re(^#include "([A-Za-z0-9_]+\.h)"\s*$)re");
     std::istringstream in(read_kernel_file(name));
-    std::ostringstream out;
     out << "#line 1 \"kernels/" << name << "\"\n";
     std::string line;
     int number = 0;
@@ -41,13 +41,20 @@ std::string kernel_program_source(std::string_view name)
         ++number;
         std::smatch match;
         if (std::regex_match(line, match, include_line)) {
-            out << "#line 1 \"kernels/" << match[1] << "\"\n"
-                << read_kernel_file(match[1].str()) << "\n#line " << number + 1 << " \"kernels/"
-                << name << "\"\n";
+            append_expanded(match[1].str(), out);
+            out << "\n#line " << number + 1 << " \"kernels/" << name << "\"\n";
         } else {
             out << line << '\n';
         }
     }
+}
+
+} // namespace
+
+std::string kernel_program_source(std::string_view name)
+{
+    std::ostringstream out;
+    append_expanded(name, out);
     return out.str();
 }
 

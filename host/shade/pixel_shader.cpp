@@ -16,6 +16,7 @@
 #endif
 
 #include "host/common/timing.h"
+#include "host/image/rgba8.h"
 #include "host/common/errors.h"
 #include "host/common/parallel.h"
 #include "host/opencl/shade_pixels_launch.h"
@@ -373,11 +374,7 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         lo.assign(tiles * 3, std::numeric_limits<float>::infinity());
         hi.assign(tiles * 3, -std::numeric_limits<float>::infinity());
     }
-    uint32_t background_rgba8 = 0;
-    for (int c = 0; c < 4; ++c) {
-        float v = std::fmin(std::fmax(frame.background[c], 0.0f), 1.0f);
-        background_rgba8 |= static_cast<uint32_t>(std::nearbyint(v * 255.0f)) << (8 * c);
-    }
+    const uint32_t background_rgba8 = pack_rgba8(frame.background);
     // Chunks wider than the kernel's 16 lanes (a benchmark knob) need rows that they
     // divide and no light lists (a chunk must lie in one light tile).
     const bool wide = chunk_pixels_ > kChunk && chunk_pixels_ <= kMaxChunk && g.stride % chunk_pixels_ == 0 && !lists;

@@ -24,8 +24,8 @@
 
 namespace clshade {
 
-// Side of the square tiles that get light lists; equal to the kernel's CLS_TILE.
-inline constexpr int kLightTile = 16;
+// Side of the square tiles that get light lists (kernels/layout.h).
+inline constexpr int kLightTile = CLS_TILE;
 
 // What one shading call did and how long each part took.
 struct ShadeStats {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "host/common/timing.h"
+#include "host/image/rgba8.h"
 #include "host/common/errors.h"
 #include "host/common/parallel.h"
 #include "host/texture/texture.h"
@@ -18,25 +19,6 @@ constexpr size_t kLocal = 8;
 
 size_t padded_global(size_t items) { return (items + kLocal - 1) / kLocal * kLocal; }
 
-
-inline __attribute__((always_inline)) uint8_t to_byte(float x)
-{
-    // As pack_rgba8 in the kernels and image.cpp: round(clamp(x, 0, 1) * 255) to nearest
-    // even, NaN as 0. Adding and subtracting 1.5 * 2^23 rounds to an integer in the current
-    // (nearest-even) mode inline (IEEE arithmetic: the compiler may not fold the pair);
-    // std::nearbyint is a libm call that saves and restores the floating-point environment,
-    // and std::fmin/fmax are libm calls too (NaN rules): together they made this loop several
-    // times slower. The comparisons below send NaN to 0.
-    const float c = x > 0.0f ? (x < 1.0f ? x : 1.0f) : 0.0f;
-    constexpr float kShift = 12582912.0f;
-    return static_cast<uint8_t>((c * 255.0f + kShift) - kShift);
-}
-
-inline __attribute__((always_inline)) uint32_t pack(float r, float g, float b, float a)
-{
-    return to_byte(r) | (uint32_t(to_byte(g)) << 8) | (uint32_t(to_byte(b)) << 16) |
-           (uint32_t(to_byte(a)) << 24);
-}
 
 // The per-pixel kernels' variant options without the texture ones (the vertex kernel
 // lights, the host applies textures per pixel), so that a textured scene reuses the build.
@@ -52,7 +34,7 @@ std::string lighting_options(const ShadingInputs& inputs)
 void fill_background(Image& out, const float* bg)
 {
     if (out.format == PixelFormat::Rgba8) {
-        std::fill(out.rgba8.begin(), out.rgba8.end(), pack(bg[0], bg[1], bg[2], bg[3]));
+        std::fill(out.rgba8.begin(), out.rgba8.end(), pack_rgba8(bg[0], bg[1], bg[2], bg[3]));
     } else {
         std::fill(out.r.begin(), out.r.end(), bg[0]);
         std::fill(out.g.begin(), out.g.end(), bg[1]);
@@ -229,7 +211,7 @@ InterpolateStats VertexShader::interpolate(const GBuffer& g, const RasterMesh& m
         const ClsMaterial* __restrict materials = inputs.materials.data();
         uint32_t* __restrict out8 = rgba8 ? out.rgba8.data() : nullptr;
         float* __restrict planes[4] = {out.r.data(), out.g.data(), out.b.data(), out.a.data()};
-        const uint32_t bg8 = pack(bg[0], bg[1], bg[2], bg[3]);
+        const uint32_t bg8 = pack_rgba8(bg[0], bg[1], bg[2], bg[3]);
         // Rows interleaved over the threads; each pixel written once.
         const int threads = worker_threads();
         std::vector<size_t> covered(threads, 0);
@@ -271,7 +253,7 @@ InterpolateStats VertexShader::interpolate(const GBuffer& g, const RasterMesh& m
                             c[k] = replace ? static_cast<float>(tex[k]) : ke[k] + c[k] * static_cast<float>(tex[k]);
                     }
                     if (out8 != nullptr) {
-                        out8[i] = pack(c[0], c[1], c[2], c[3]);
+                        out8[i] = pack_rgba8(c[0], c[1], c[2], c[3]);
                     } else {
                         for (int k = 0; k < 4; ++k)
                             planes[k][i] = c[k];

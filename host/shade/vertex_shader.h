@@ -39,16 +39,7 @@ struct VertexObject {
     uint32_t first_vertex = 0;  // where its vertices start in the rasterized mesh (Geometry)
 };
 
-// The kernel-side record of one object (kernels/shade_vertices.cl, same layout): row-major
-// 3x4 object -> space matrix, row-major 3x3 normal matrix padded to 3x4.
-struct ClsVertexObject {
-    float to_space[12];
-    float normal_matrix[12];
-    uint32_t first_vertex;
-    uint32_t vertex_count;
-    uint32_t material;
-    uint32_t pad;
-};
+// ClsVertexObject, the vertex kernel's record of one object: kernels/layout.h.
 static_assert(sizeof(ClsVertexObject) == 112, "ClsVertexObject must match the OpenCL layout");
 
 // The lit part of every vertex (no Ke), indexed like the rasterized mesh's vertices, as

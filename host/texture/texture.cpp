@@ -7,6 +7,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "host/common/errors.h"
+#include "host/image/rgba8.h"
 
 namespace clshade {
 namespace {
@@ -178,10 +179,7 @@ ClsTextureBinding SceneTextures::add(const TextureImage& image, const std::strin
     if (rgba8) {
         texels8.reserve(first + count);
         for (size_t i = 0; i < count; ++i) {
-            uint32_t packed = 0;
-            for (int c = 0; c < 4; ++c)
-                packed |= static_cast<uint32_t>(std::lround(image.rgba[4 * i + c] * 255.0f)) << (8 * c);
-            texels8.push_back(packed);
+            texels8.push_back(pack_rgba8(&image.rgba[4 * i])); // exact: eight_bit texels are byte / 255
         }
     } else {
         texels.insert(texels.end(), image.rgba.begin(), image.rgba.end());
