@@ -31,3 +31,9 @@ foreach(tier host kernel cli)
     gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
   endif()
 endforeach()
+
+# cli_independent_test.cpp reads the images and the G-buffer with OpenImageIO directly,
+# not through clshade's own readers.
+if(TARGET cli_tests)
+  target_link_libraries(cli_tests PRIVATE OpenImageIO::OpenImageIO)
+endif()
