@@ -58,11 +58,14 @@ struct Picture {
     float at(int x, int y, int c) const { return values[(static_cast<size_t>(y) * width + x) * names.size() + c]; }
 };
 
-// Reads every channel as float (8-bit PNG values come back as byte / 255).
+// Reads every channel as float (8-bit PNG values come back as byte / 255, as stored).
 Picture read_picture(const fs::path& file)
 {
     Picture p;
-    auto in = OIIO::ImageInput::open(file.string());
+    // PNG stores unassociated alpha, which OpenImageIO would otherwise premultiply.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(file.string(), &config);
     if (!in) {
         ADD_FAILURE() << "OpenImageIO cannot open " << file << ": " << OIIO::geterror();
         return p;
