@@ -14,6 +14,7 @@
 
 #include "host/reference.h"
 #include "host/stress.h"
+#include "tests/independent_shading.h"
 #include "tests/test_support.h"
 
 namespace clshade {
@@ -118,13 +119,89 @@ TEST(PrecisionModes, FastIsWithinOneLevelOfPreciseOnEveryPixel)
     }
 }
 
+// Whether the device compiles fast mode's AVX-512 estimates (kernels/shading_model.h,
+// cls_fast_rsqrt: Clang with __AVX512F__ and 16 float lanes), asked of the device's own
+// compiler with a one-line probe kernel.
+bool device_compiles_estimates()
+{
+    const std::string source = "__kernel void probe(__global int* out) {\n"
+                               "#if defined(__clang__) && defined(__AVX512F__)\n"
+                               "  out[0] = 1;\n"
+                               "#else\n"
+                               "  out[0] = 0;\n"
+                               "#endif\n"
+                               "}\n";
+    OpenClRuntime& rt = test::runtime();
+    cl::Program program(rt.context(), source);
+    program.build({rt.device().device}, "-cl-std=CL1.2");
+    cl::Kernel kernel(program, "probe");
+    int result = -1;
+    cl::Buffer out(rt.context(), CL_MEM_WRITE_ONLY, sizeof result);
+    kernel.setArg(0, out);
+    rt.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(1));
+    rt.queue().enqueueReadBuffer(out, CL_TRUE, 0, sizeof result, &result);
+    return result == 1;
+}
+
+// The model evaluated by tests/independent_shading.h (README's formula, not
+// kernels/shading_model.h) on the same float inputs: the lights' ambient colours are
+// already summed (ClsFrame.ambient_sum), so it goes on the first light.
+ReferenceImage independent_shade(const GBuffer& g, const ShadingInputs& in)
+{
+    std::vector<oracle::Light> lights;
+    for (const ClsLight& l : in.lights) {
+        oracle::Light o;
+        o.position = glm::dvec4(l.position[0], l.position[1], l.position[2], l.position[3]);
+        o.ambient = glm::dvec4(0);
+        o.diffuse = glm::dvec4(l.diffuse[0], l.diffuse[1], l.diffuse[2], l.diffuse[3]);
+        o.specular = glm::dvec4(l.specular[0], l.specular[1], l.specular[2], l.specular[3]);
+        o.attenuation = glm::dvec3(l.attenuation[0], l.attenuation[1], l.attenuation[2]);
+        o.range = l.attenuation[3];
+        lights.push_back(o);
+    }
+    if (lights.empty())
+        lights.emplace_back();
+    const float* a = in.frame.ambient_sum;
+    lights[0].ambient = glm::dvec4(a[0], a[1], a[2], a[3]);
+    std::vector<oracle::Material> materials;
+    for (const ClsMaterial& m : in.materials) {
+        oracle::Material o;
+        o.ke = glm::dvec4(m.ke[0], m.ke[1], m.ke[2], m.ke[3]);
+        o.ka = glm::dvec4(m.ka[0], m.ka[1], m.ka[2], m.ka[3]);
+        o.kd = glm::dvec4(m.kd[0], m.kd[1], m.kd[2], m.kd[3]);
+        o.ks = glm::dvec4(m.ks[0], m.ks[1], m.ks[2], m.ks[3]);
+        o.shininess = m.shininess;
+        materials.push_back(o);
+    }
+    const glm::dvec3 eye(in.frame.eye[0], in.frame.eye[1], in.frame.eye[2]);
+    ReferenceImage out;
+    out.r.assign(g.plane_size(), 0), out.g = out.b = out.a = out.r;
+    out.valid.assign(g.plane_size(), 0);
+    for (size_t i = 0; i < g.plane_size(); ++i) {
+        if (!g.covered(i))
+            continue;
+        const glm::dvec4 c = oracle::shade(lights, materials.at(g.material[i]), glm::dvec3(g.px[i], g.py[i], g.pz[i]),
+                                           glm::dvec3(g.nx[i], g.ny[i], g.nz[i]), eye);
+        out.r[i] = c.x, out.g[i] = c.y, out.b[i] = c.z, out.a[i] = c.w;
+        out.valid[i] = std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) && std::isfinite(c.w);
+    }
+    return out;
+}
+
 // Fast mode's reciprocal square roots and reciprocals: the AVX-512 estimates with a Newton
 // step (compiled where PoCL runs on an AVX-512 CPU) and the portable fallback (rsqrt and
-// the division, what other devices compile; CLS_NO_RECIP_ESTIMATES forces it) are each
-// within 1e-5 of the double reference on the sphere up to shininess 1e4 and on the stress
-// suite's random pixels, and within 1e-5 of each other.
+// the division, what other devices compile; CLS_NO_RECIP_ESTIMATES forces it). Both builds
+// are within 1e-5 of the host reference AND of the independent model
+// (tests/independent_shading.h) on the sphere up to shininess 1e4 and on the stress
+// suite's random pixels. Where the device compiles the estimates the two builds must
+// differ (else the estimates are not what runs); where it does not, they are one program
+// and must agree bit for bit, and the fallback's check against the independent model is
+// what the test measures there.
 TEST(PrecisionModes, FastEstimatesAndTheirFallbackAgreeWithTheReference)
 {
+    const bool estimates = device_compiles_estimates();
+    RecordProperty("estimates_compiled", estimates ? "yes" : "no (the two builds are the fallback)");
+    std::printf("[ fast ] the device %s the AVX-512 estimates\n", estimates ? "compiles" : "does not compile");
     std::vector<std::pair<GBuffer, ShadingInputs>> scenes;
     const GBuffer g = stress::make_sphere_gbuffer(kWidth, kHeight, 18, 1.3);
     for (double shininess : {8.0, 128.0, 10000.0})
@@ -135,34 +212,49 @@ TEST(PrecisionModes, FastEstimatesAndTheirFallbackAgreeWithTheReference)
         ShadingInputs fast = in;
         fast.precision = Precision::Fast;
         const ReferenceImage ref = reference_shade_pixels(gbuffer, in);
-        const ReferenceImage estimates =
+        const ReferenceImage independent = independent_shade(gbuffer, in);
+        const ReferenceImage estimated =
             stress::shade_with_options(test::runtime(), gbuffer, fast, "", stress::KernelOutput::Float).colours;
         const ReferenceImage fallback = stress::shade_with_options(test::runtime(), gbuffer, fast,
                                                                    "-DCLS_NO_RECIP_ESTIMATES",
                                                                    stress::KernelOutput::Float)
                                             .colours;
-        double to_ref[2] = {0, 0}, between = 0;
+        double to_ref[2] = {0, 0}, to_independent[2] = {0, 0}, between = 0, ref_to_independent = 0;
         size_t compared = 0;
         for (size_t i = 0; i < ref.valid.size(); ++i) {
             if (!ref.valid[i])
                 continue;
             ++compared;
-            const double* planes[3][4] = {{&ref.r[i], &ref.g[i], &ref.b[i], &ref.a[i]},
-                                          {&estimates.r[i], &estimates.g[i], &estimates.b[i], &estimates.a[i]},
-                                          {&fallback.r[i], &fallback.g[i], &fallback.b[i], &fallback.a[i]}};
+            EXPECT_TRUE(independent.valid[i]);
+            const double* planes[4][4] = {{&ref.r[i], &ref.g[i], &ref.b[i], &ref.a[i]},
+                                          {&estimated.r[i], &estimated.g[i], &estimated.b[i], &estimated.a[i]},
+                                          {&fallback.r[i], &fallback.g[i], &fallback.b[i], &fallback.a[i]},
+                                          {&independent.r[i], &independent.g[i], &independent.b[i], &independent.a[i]}};
             for (int ch = 0; ch < 4; ++ch) {
-                to_ref[0] = std::max(to_ref[0], std::fabs(*planes[1][ch] - *planes[0][ch]));
-                to_ref[1] = std::max(to_ref[1], std::fabs(*planes[2][ch] - *planes[0][ch]));
+                for (int k = 0; k < 2; ++k) {
+                    to_ref[k] = std::max(to_ref[k], std::fabs(*planes[1 + k][ch] - *planes[0][ch]));
+                    to_independent[k] = std::max(to_independent[k], std::fabs(*planes[1 + k][ch] - *planes[3][ch]));
+                }
                 between = std::max(between, std::fabs(*planes[1][ch] - *planes[2][ch]));
+                ref_to_independent = std::max(ref_to_independent, std::fabs(*planes[0][ch] - *planes[3][ch]));
             }
         }
         const double shininess = in.materials[0].shininess;
         EXPECT_GT(compared, 10000u);
         EXPECT_LE(to_ref[0], 1e-5) << "estimates, shininess " << shininess;
         EXPECT_LE(to_ref[1], 1e-5) << "fallback, shininess " << shininess;
-        EXPECT_LE(between, 1e-5) << "shininess " << shininess;
-        std::printf("[ fast ] shininess %g: max abs %.3g (estimates), %.3g (fallback), %.3g between\n", shininess,
-                    to_ref[0], to_ref[1], between);
+        EXPECT_LE(to_independent[0], 1e-5) << "estimates against the independent model, shininess " << shininess;
+        EXPECT_LE(to_independent[1], 1e-5) << "fallback against the independent model, shininess " << shininess;
+        EXPECT_LE(ref_to_independent, 1e-8) << "the two double models (measured up to 1e-9), shininess " << shininess;
+        if (estimates) {
+            EXPECT_GT(between, 0.0) << "the estimates build gives the fallback's image: are they compiled?";
+            EXPECT_LE(between, 1e-5) << "shininess " << shininess;
+        } else {
+            EXPECT_EQ(between, 0.0) << "one program here: the builds must agree bit for bit";
+        }
+        std::printf("[ fast ] shininess %g: max abs %.3g (estimates), %.3g (fallback) against the reference, %.3g / %.3g "
+                    "against the independent model, %.3g between; the two double models %.3g apart\n",
+                    shininess, to_ref[0], to_ref[1], to_independent[0], to_independent[1], between, ref_to_independent);
     }
 }
 

@@ -2,7 +2,8 @@
 // every skipped term (emissive, specular, attenuation, range, per-pixel materials) on
 // scenes where that term is zero, per-tile light lists against no lists when the lights'
 // ranges bound what they reach, and the error a light cutoff introduces stays within the
-// bound it promises (each skipped light contributes at most the cutoff per channel).
+// bound it promises (each skipped light contributes at most the cutoff per channel, so a
+// pixel's error is at most the cutoff times the lights that may be skipped there).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -266,17 +267,45 @@ TEST(KernelVariants, CutoffErrorIsMeasuredAndBounded)
     }
     in.frame.light_count = static_cast<uint32_t>(in.lights.size());
     const ReferenceImage ref = reference_shade_pixels(g, in); // no cutoff
+    // README: a light is skipped where its attenuated contribution cannot exceed the
+    // cutoff, i.e. where att(d) * max over channels of (|Kd Ld| + |Ks Ls|) <= cutoff (N.L
+    // and the specular power are at most 1). So at each pixel the error is at most the
+    // cutoff times the number of lights for which that holds there (k), and 0 where k = 0.
+    const ClsMaterial& m = in.materials[0];
+    double peak = 0;
+    for (int c = 0; c < 4; ++c)
+        peak = std::max(peak, std::fabs(double(m.kd[c]) * 0.4) + std::fabs(double(m.ks[c]) * 0.2));
     double previous = 0;
     for (double cutoff : {0.0, 1e-3, 1e-2, 5e-2}) {
         in.light_cutoff = cutoff;
         Shaded s = shade(g, in, true, cutoff > 0 ? 1 : 0);
         ErrorReport e = compare_to_reference(s.floats, ref, g);
-        // Each light skipped at a pixel contributes at most `cutoff` per channel there.
-        const double bound = in.lights.size() * cutoff + 1e-5;
+        size_t beyond = 0, skippable_pixels = 0;
+        double worst_ratio = 0;
+        for (int y = 0; y < g.height; ++y)
+            for (int x = 0; x < g.width; ++x) {
+                const size_t i = g.index(x, y);
+                if (!ref.valid[i])
+                    continue;
+                int k = 0;
+                for (const ClsLight& l : in.lights) {
+                    const double d = std::sqrt(std::pow(l.position[0] - double(g.px[i]), 2) +
+                                               std::pow(l.position[1] - double(g.py[i]), 2) +
+                                               std::pow(l.position[2] - double(g.pz[i]), 2));
+                    const double att = 1 / (l.attenuation[0] + l.attenuation[1] * d + l.attenuation[2] * d * d);
+                    k += cutoff > 0 && att * peak <= cutoff * (1 + 1e-5);
+                }
+                skippable_pixels += k > 0;
+                const double error = std::max({std::fabs(s.floats.r[i] - ref.r[i]), std::fabs(s.floats.g[i] - ref.g[i]),
+                                               std::fabs(s.floats.b[i] - ref.b[i]), std::fabs(s.floats.a[i] - ref.a[i])});
+                beyond += error > k * cutoff + 1e-5;
+                if (k > 0)
+                    worst_ratio = std::max(worst_ratio, error / (k * cutoff));
+            }
         RecordProperty("max_abs_cutoff_" + std::to_string(cutoff), std::to_string(e.max_abs));
-        std::printf("cutoff %g: max_abs %.3g rmse %.3g (bound %.3g), %s\n", cutoff, e.max_abs, e.rmse, bound,
-                    s.variant.c_str());
-        EXPECT_LE(e.max_abs, bound) << "cutoff " << cutoff;
+        std::printf("cutoff %g: max_abs %.3g rmse %.3g, worst error / (k x cutoff) %.3f, %zu pixels with k > 0, %s\n",
+                    cutoff, e.max_abs, e.rmse, worst_ratio, skippable_pixels, s.variant.c_str());
+        EXPECT_EQ(beyond, 0u) << "pixels whose error exceeds k x cutoff, cutoff " << cutoff;
         EXPECT_GE(e.max_abs + 1e-6, previous) << "the error grows with the cutoff";
         previous = e.max_abs;
         if (cutoff == 0) {
