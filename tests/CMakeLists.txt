@@ -32,6 +32,12 @@ foreach(tier host kernel cli)
   endif()
 endforeach()
 
+# cli_independent_test.cpp reads the images and the G-buffer with OpenImageIO directly,
+# not through clshade's own readers.
+if(TARGET cli_tests)
+  target_link_libraries(cli_tests PRIVATE OpenImageIO::OpenImageIO)
+endif()
+
 # The layering (host/CMakeLists.txt): a model-library file that includes OpenCL or an
 # engine header fails to compile, and every model header compiles on its own terms.
 set(model_flags -std=c++17 -fsyntax-only -DCLSHADE_MODEL_LAYER -DGLM_FORCE_XYZW_ONLY

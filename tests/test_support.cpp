@@ -37,7 +37,8 @@ std::filesystem::path temp_dir()
     for (char& c : name)
         if (c == '/')
             c = '_';
-    std::filesystem::path dir = std::filesystem::temp_directory_path() / ("clshade-test-" + name);
+    std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                ("clshade-test-" + name + "-" + std::to_string(getpid())); // per process: suites may run side by side
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir;
