@@ -6,6 +6,8 @@
 #include <fstream>
 #include <memory>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace clshade::test {
