@@ -1,5 +1,7 @@
 #include "bench/bench_support.h"
 
+#include "host/opencl/shade_pixels_launch.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -321,6 +323,35 @@ PathComparison compare_pixel_and_vertex(Renderer& renderer, Scene scene, const s
     row.over8 = c["frac_over_8_255"].get<double>();
     row.vertices = (*r.vertex)["vertices"].get<size_t>();
     return row;
+}
+
+CopyKernel::CopyKernel(OpenClRuntime& runtime, const GBuffer& g, const Image& out, int chunk_pixels,
+                       size_t local_size)
+    : runtime_(runtime), g_(g), local_size_(local_size)
+{
+    std::string options = "-cl-std=CL1.2";
+    if (out.format == PixelFormat::Float)
+        options += " -DCLS_OUTPUT_FLOAT";
+    if (chunk_pixels != kChunk)
+        options += " -DCLS_CHUNK=" + std::to_string(chunk_pixels);
+    kernel_ = runtime.kernel("copy_gbuffer.cl", "copy_gbuffer", options);
+    for (int y = 0; y < g.height; ++y)
+        for (int x = 0; x < g.stride; x += chunk_pixels) {
+            const size_t base = g.index(x, y);
+            bool covered = false;
+            for (int k = 0; k < chunk_pixels && !covered; ++k)
+                covered = g.covered(base + k);
+            if (covered)
+                chunks_.push_back(static_cast<uint32_t>(base));
+        }
+}
+
+double CopyKernel::run(Image& out, double* cpu_ms)
+{
+    if (chunks_.empty())
+        return 0;
+    return cl_call("running copy_gbuffer",
+                   [&] { return run_copy_gbuffer(runtime_, kernel_, g_, chunks_, out, cpu_ms, local_size_); });
 }
 
 } // namespace clshade::bench

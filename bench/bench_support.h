@@ -12,6 +12,7 @@
 
 #include "host/gbuffer/gbuffer.h"
 #include "host/image/image.h"
+#include "host/opencl/opencl_runtime.h"
 #include "host/mesh/mesh.h"
 #include "host/testing/shapes.h"
 #include "host/render/renderer.h"
@@ -111,5 +112,25 @@ struct PathComparison {
 // the interpolation done by the OpenCL kernel.
 PathComparison compare_pixel_and_vertex(Renderer& renderer, Scene scene, const std::string& name, int runs,
                                         bool kernel_interpolation);
+
+// kernels/copy_gbuffer.cl, the yardstick of the kernel rows: the shading kernel's
+// G-buffer reads and output writes over the chunks with a covered pixel, no lighting.
+class CopyKernel {
+public:
+    // Builds the kernel for out's format and `chunk_pixels`, and the chunk list of `g`
+    // (which must outlive this object).
+    CopyKernel(OpenClRuntime& runtime, const GBuffer& g, const Image& out, int chunk_pixels, size_t local_size);
+
+    // One run into `out`; returns the device time in ms, and the process's CPU time
+    // during it in *cpu_ms when given.
+    double run(Image& out, double* cpu_ms = nullptr);
+
+private:
+    OpenClRuntime& runtime_;
+    const GBuffer& g_;
+    cl::Kernel kernel_;
+    std::vector<uint32_t> chunks_;
+    size_t local_size_;
+};
 
 } // namespace clshade::bench

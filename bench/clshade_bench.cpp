@@ -124,25 +124,27 @@ public:
             skipped_.time.median = NAN;
             return skipped_;
         }
-        shader_.set_light_lists(c.light_lists);
-        shader_.set_local_size(c.local);
-        shader_.set_chunk_pixels(c.chunk);
-        shader_.set_skip_terms(c.skip_terms);
+        ShadeOptions options;
+        options.light_lists = c.light_lists;
+        options.local_size = static_cast<size_t>(c.local);
+        options.chunk_pixels = c.chunk;
+        options.skip_terms = c.skip_terms;
         Image out;
         out.format = c.format;
         const CoverageIndex index = index_coverage(*c.g);
         const CoverageIndex* coverage = c.given_index ? &index : nullptr;
-        ShadeStats first = shader_.shade(*c.g, c.inputs, out, coverage); // builds the variant
-        shader_.copy_kernel_ms(*c.g, out, first.chunk_pixels);
+        ShadeStats first = shader_.shade(*c.g, c.inputs, out, coverage, options); // builds the variant
+        CopyKernel copy(runtime_, *c.g, out, first.chunk_pixels, options.local_size);
+        copy.run(out);
         std::vector<double> kernel_ms, copy_ms, host_ms, shade_ms, cpu_ms, copy_cpu_ms;
         for (int i = 0; i < runs_; ++i) {
-            ShadeStats s = shader_.shade(*c.g, c.inputs, out, coverage);
+            ShadeStats s = shader_.shade(*c.g, c.inputs, out, coverage, options);
             kernel_ms.push_back(s.kernel_ms);
             cpu_ms.push_back(s.kernel_cpu_ms);
             host_ms.push_back(s.prepare_ms);
             shade_ms.push_back(s.total_ms);
             double copy_cpu = 0;
-            copy_ms.push_back(shader_.copy_kernel_ms(*c.g, out, s.chunk_pixels, &copy_cpu));
+            copy_ms.push_back(copy.run(out, &copy_cpu));
             copy_cpu_ms.push_back(copy_cpu);
             first = s;
         }
@@ -174,14 +176,10 @@ public:
         if (c.error_step > 0) {
             Image f;
             f.format = PixelFormat::Float;
-            shader_.shade(*c.g, c.inputs, f);
+            shader_.shade(*c.g, c.inputs, f, nullptr, options);
             SampledError e = sampled_error(*c.g, c.inputs, f, c.error_step);
             r.max_abs = e.max_abs, r.rmse = e.rmse;
         }
-        shader_.set_light_lists(-1);
-        shader_.set_local_size(8);
-        shader_.set_chunk_pixels(16);
-        shader_.set_skip_terms(true);
         rows_.push_back(r);
         progress(rows_.back());
         return rows_.back();

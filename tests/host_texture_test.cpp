@@ -15,11 +15,20 @@
 #include "host/texture/sampling.h"
 #include "host/gbuffer/gbuffer.h"
 #include "host/raster/rasterizer.h"
+#include "host/model/kernel_variant.h"
 #include "host/texture/texture.h"
 #include "tests/test_support.h"
 
 namespace clshade {
 namespace {
+
+// The build options of a variant with only the texture flags set.
+std::string texture_options(const SceneTextures* textures)
+{
+    KernelVariant v;
+    set_texture_flags(v, textures);
+    return build_options(v);
+}
 
 // A texture whose texel (x, y) holds r = x + 10 y, g = 100 + x, b = 200 + y, a = 1
 // (row y = 0 at the bottom), so that every sample names the texels it read.
@@ -239,7 +248,7 @@ TEST(TextureMaterials, MultiplyAndAddCombineTheTwoTextures)
     EXPECT_EQ(glm::dvec4(c[0], c[1], c[2], c[3]), glm::dvec4(0.5, 0.25, 1.0, 1.0));
     material_texture_colour(*t, 3, 0.3, 0.7, c);
     EXPECT_EQ(glm::dvec4(c[0], c[1], c[2], c[3]), glm::dvec4(1.0)); // no texture: white
-    EXPECT_EQ(texture_variant_options(t.get()), " -DCLS_TEXTURES -DCLS_TEX_SECOND");
+    EXPECT_EQ(texture_options(t.get()), "-cl-std=CL1.2 -DCLS_TEXTURES -DCLS_TEX_SECOND");
 }
 
 TEST(TextureMaterials, MaskDiscardsWhereRedReachesTheThreshold)
@@ -253,7 +262,7 @@ TEST(TextureMaterials, MaskDiscardsWhereRedReachesTheThreshold)
     ASSERT_TRUE(t);
     EXPECT_FALSE(t->any_texture);
     EXPECT_TRUE(t->any_mask);
-    EXPECT_EQ(texture_variant_options(t.get()), ""); // the kernels never see the mask
+    EXPECT_EQ(texture_options(t.get()), "-cl-std=CL1.2"); // the kernels never see the mask
     EXPECT_FALSE(mask_discards(*t, 0, 0.125, 0.5)); // 0    < 0.5: shade
     EXPECT_FALSE(mask_discards(*t, 0, 0.375, 0.5)); // 0.49 < 0.5: shade
     EXPECT_TRUE(mask_discards(*t, 0, 0.625, 0.5));  // 0.5: discard
@@ -534,7 +543,7 @@ TEST(TextureLoading, SceneTexturesLoadEachFileOnceAndNameTheMaterial)
     // A scene without maps has no textures at all.
     scene.materials[0] = scene.materials[1] = Material{};
     EXPECT_FALSE(load_scene_textures(scene));
-    EXPECT_EQ(texture_variant_options(nullptr), "");
+    EXPECT_EQ(texture_options(nullptr), "-cl-std=CL1.2");
 }
 
 // ---- Texture coordinates -------------------------------------------------------------

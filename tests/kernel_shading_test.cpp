@@ -413,12 +413,13 @@ TEST(CoverageIndex, RasterizerIndexShadesLikeTheMaterialPlane)
     for (int lists : {1, 0})
         for (PixelFormat format : {PixelFormat::Rgba8, PixelFormat::Float}) {
             SCOPED_TRACE(testing::Message() << "light lists " << lists << ", float " << (format == PixelFormat::Float));
-            shader.set_light_lists(lists);
+            ShadeOptions options;
+            options.light_lists = lists;
             const ShadingInputs in = make_shading_inputs(s, glm::dmat4(1));
             Image with, without;
             with.format = without.format = format;
-            const ShadeStats a = shader.shade(g, in, with, &index);
-            const ShadeStats b = shader.shade(g, in, without);
+            const ShadeStats a = shader.shade(g, in, with, &index, options);
+            const ShadeStats b = shader.shade(g, in, without, nullptr, options);
             EXPECT_EQ(a.pixels_covered, b.pixels_covered);
             EXPECT_EQ(a.chunks, b.chunks);
             EXPECT_EQ(a.light_pairs, b.light_pairs);

@@ -88,12 +88,13 @@ struct Shaded {
 Shaded shade(const GBuffer& g, const ShadingInputs& in, bool skip_terms, int light_lists = -1)
 {
     PixelShader shader(test::runtime());
-    shader.set_skip_terms(skip_terms);
-    shader.set_light_lists(light_lists);
+    ShadeOptions options;
+    options.skip_terms = skip_terms;
+    options.light_lists = light_lists;
     Shaded s;
     s.floats.format = PixelFormat::Float;
-    s.variant = shader.shade(g, in, s.rgba8).variant;
-    shader.shade(g, in, s.floats);
+    s.variant = shader.shade(g, in, s.rgba8, nullptr, options).variant;
+    shader.shade(g, in, s.floats, nullptr, options);
     return s;
 }
 

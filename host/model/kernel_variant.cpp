@@ -44,7 +44,7 @@ bool may_overflow(const ShadingInputs& in)
 
 } // namespace
 
-std::string variant_options(const ShadingInputs& in, bool float_output, bool light_lists)
+KernelVariant choose_variant(const ShadingInputs& in, bool float_output, bool light_lists)
 {
     bool emissive = false, specular_material = false, specular_light = false;
     bool attenuation = false, range = false, light_alpha = false;
@@ -63,34 +63,6 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
             range = range || std::isfinite(ranges[i]);
         }
     }
-    std::string o = "-cl-std=CL1.2";
-    if (in.precision == Precision::Double)
-        o += " -DCLS_DOUBLE";
-    // Fast: the cheaper formulations of CLS_FAST (rsqrt, shorter polynomials) and
-    // contraction (-cl-mad-enable). Not -cl-unsafe-math-optimizations: its reassociation
-    // folds the round-to-integer step of the kernels' exp2 ((t + 1.5 2^23) - 1.5 2^23) into
-    // t, and not -cl-fast-relaxed-math: its finite-math-only drops the Inf handling, so
-    // saturated terms come out Inf or NaN (README, "Accuracy", for the measurements).
-    if (in.precision == Precision::Fast)
-        o += " -DCLS_FAST -cl-mad-enable";
-    if (in.power == PowerFormula::Naive)
-        o += " -DCLS_POWER_NAIVE";
-    if (may_overflow(in))
-        o += " -DCLS_SATURATE";
-    if (!emissive)
-        o += " -DCLS_NO_EMISSIVE";
-    if (!specular_material || !specular_light)
-        o += " -DCLS_NO_SPECULAR";
-    if (!attenuation)
-        o += " -DCLS_NO_ATTENUATION";
-    if (!range)
-        o += " -DCLS_NO_RANGE";
-    if (!light_alpha)
-        o += " -DCLS_NO_LIGHT_ALPHA";
-    if (in.materials.size() == 1)
-        o += " -DCLS_SINGLE_MATERIAL";
-    if (in.frame.eye[0] == 0 && in.frame.eye[1] == 0 && in.frame.eye[2] == 0)
-        o += " -DCLS_EYE_ORIGIN";
     // Exact shortcuts the scene allows: no 0^0 case, and colours that cannot be negative.
     bool nonzero_shininess = true, nonnegative = !in.textures;
     const auto nonneg = [](const float* v, int n) {
@@ -106,16 +78,82 @@ std::string variant_options(const ShadingInputs& in, bool float_output, bool lig
     for (const ClsLight& l : in.lights)
         nonnegative = nonnegative && nonneg(l.diffuse, 4) && nonneg(l.specular, 4) && nonneg(l.attenuation, 3);
     nonnegative = nonnegative && nonneg(in.frame.ambient_sum, 4);
-    if (nonzero_shininess)
-        o += " -DCLS_NONZERO_SHININESS";
-    if (nonnegative)
-        o += " -DCLS_NONNEGATIVE";
-    if (light_lists)
-        o += " -DCLS_LIGHT_LISTS";
-    if (float_output)
-        o += " -DCLS_OUTPUT_FLOAT";
-    o += texture_variant_options(in.textures.get()); // textures: host/texture.cpp
+
+    KernelVariant v;
+    v.double_lanes = in.precision == Precision::Double;
+    v.fast = in.precision == Precision::Fast;
+    v.power_naive = in.power == PowerFormula::Naive;
+    v.saturate = may_overflow(in);
+    v.no_emissive = !emissive;
+    v.no_specular = !specular_material || !specular_light;
+    v.no_attenuation = !attenuation;
+    v.no_range = !range;
+    v.no_light_alpha = !light_alpha;
+    v.single_material = in.materials.size() == 1;
+    v.eye_origin = in.frame.eye[0] == 0 && in.frame.eye[1] == 0 && in.frame.eye[2] == 0;
+    v.nonzero_shininess = nonzero_shininess;
+    v.nonnegative = nonnegative;
+    v.light_lists = light_lists;
+    v.float_output = float_output;
+    set_texture_flags(v, in.textures.get());
+    return v;
+}
+
+void set_texture_flags(KernelVariant& v, const SceneTextures* t)
+{
+    v.textures = kernel_samples_textures(t);
+    v.tex_rgba8 = v.textures && t->rgba8;
+    v.tex_second = v.textures && t->any_second;
+}
+
+void KernelVariant::keep_every_term()
+{
+    no_emissive = no_specular = no_attenuation = no_range = no_light_alpha = single_material = false;
+}
+
+bool KernelVariant::can_premultiply() const { return single_material && !saturate && !double_lanes; }
+
+std::string build_options(const KernelVariant& v)
+{
+    std::string o = "-cl-std=CL1.2";
+    const auto flag = [&o](bool on, const char* option) {
+        if (on)
+            o += option;
+    };
+    flag(v.double_lanes, " -DCLS_DOUBLE");
+    // Fast: the cheaper formulations of CLS_FAST (rsqrt, shorter polynomials) and
+    // contraction (-cl-mad-enable). Not -cl-unsafe-math-optimizations: its reassociation
+    // folds the round-to-integer step of the kernels' exp2 ((t + 1.5 2^23) - 1.5 2^23) into
+    // t, and not -cl-fast-relaxed-math: its finite-math-only drops the Inf handling, so
+    // saturated terms come out Inf or NaN (README, "Accuracy", for the measurements).
+    flag(v.fast, " -DCLS_FAST -cl-mad-enable");
+    flag(v.power_naive, " -DCLS_POWER_NAIVE");
+    flag(v.saturate, " -DCLS_SATURATE");
+    flag(v.no_emissive, " -DCLS_NO_EMISSIVE");
+    flag(v.no_specular, " -DCLS_NO_SPECULAR");
+    flag(v.no_attenuation, " -DCLS_NO_ATTENUATION");
+    flag(v.no_range, " -DCLS_NO_RANGE");
+    flag(v.no_light_alpha, " -DCLS_NO_LIGHT_ALPHA");
+    flag(v.single_material, " -DCLS_SINGLE_MATERIAL");
+    flag(v.eye_origin, " -DCLS_EYE_ORIGIN");
+    flag(v.nonzero_shininess, " -DCLS_NONZERO_SHININESS");
+    flag(v.nonnegative, " -DCLS_NONNEGATIVE");
+    flag(v.light_lists, " -DCLS_LIGHT_LISTS");
+    flag(v.float_output, " -DCLS_OUTPUT_FLOAT");
+    flag(v.output_double, " -DCLS_OUTPUT_DOUBLE");
+    flag(v.textures, " -DCLS_TEXTURES");
+    flag(v.tex_rgba8, " -DCLS_TEX_RGBA8");
+    flag(v.tex_second, " -DCLS_TEX_SECOND");
+    if (v.chunk_pixels != CLS_CHUNK_PIXELS)
+        o += " -DCLS_CHUNK=" + std::to_string(v.chunk_pixels);
+    flag(v.premultiplied, " -DCLS_PREMULTIPLIED");
+    flag(v.scale_255, " -DCLS_SCALE_255");
     return o;
+}
+
+std::string variant_options(const ShadingInputs& inputs, bool float_output, bool light_lists)
+{
+    return build_options(choose_variant(inputs, float_output, light_lists));
 }
 
 } // namespace clshade

@@ -31,7 +31,7 @@ void gbuffer_planes(cl::Context& context, const GBuffer& g, std::vector<cl::Buff
     out.push_back(in_place(context, g.material.data(), plane));
 }
 
-size_t global_size(size_t items) { return (items + kPixelLocalSize - 1) / kPixelLocalSize * kPixelLocalSize; }
+size_t global_size(size_t items, size_t local) { return (items + local - 1) / local * local; }
 
 } // namespace
 
@@ -90,11 +90,11 @@ ShadePixelsLaunch::ShadePixelsLaunch(OpenClRuntime& runtime, cl::Kernel& kernel,
     }
 }
 
-cl::Event ShadePixelsLaunch::enqueue()
+cl::Event ShadePixelsLaunch::enqueue(size_t local_size)
 {
     cl::Event done;
-    runtime_.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global_size(chunk_count_)),
-                                          cl::NDRange(kPixelLocalSize), nullptr, &done);
+    runtime_.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global_size(chunk_count_, local_size)),
+                                          cl::NDRange(local_size), nullptr, &done);
     return done;
 }
 
@@ -106,7 +106,7 @@ uint32_t ShadePixelsLaunch::invalid_pixels()
 }
 
 double run_copy_gbuffer(OpenClRuntime& runtime, cl::Kernel& kernel, const GBuffer& g,
-                        const std::vector<uint32_t>& chunks, Image& out, double* cpu_ms)
+                        const std::vector<uint32_t>& chunks, Image& out, double* cpu_ms, size_t local_size)
 {
     cl::Context& ctx = runtime.context();
     std::vector<cl::Buffer> keep;
@@ -121,8 +121,8 @@ double run_copy_gbuffer(OpenClRuntime& runtime, cl::Kernel& kernel, const GBuffe
         kernel.setArg(arg++, b);
     cl::Event done;
     const double cpu_before = process_cpu_ms();
-    runtime.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global_size(chunks.size())),
-                                         cl::NDRange(kPixelLocalSize), nullptr, &done);
+    runtime.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global_size(chunks.size(), local_size)),
+                                         cl::NDRange(local_size), nullptr, &done);
     runtime.queue().finish();
     if (cpu_ms != nullptr)
         *cpu_ms = process_cpu_ms() - cpu_before;

@@ -19,9 +19,9 @@ namespace clshade {
 
 struct SceneTextures; // host/texture/texture.h
 
-// The OpenCL local size of the pixel kernels. Fixed: every new local size costs PoCL a
-// compile at the first launch.
-inline constexpr size_t kPixelLocalSize = 8;
+// The OpenCL local size of clshade's kernels (the benchmarks try others). Fixed: every new
+// local size costs PoCL a compile at the first launch.
+inline constexpr size_t kLocalSize = 8;
 
 // What shade_pixels reads. Every pointer and reference must stay valid until the launch
 // has finished; the G-buffer planes are used in place (zero-copy on a CPU device).
@@ -52,7 +52,7 @@ public:
                       std::vector<cl::Buffer> outputs);
 
     // Enqueues the kernel over the chunks; returns its profiling event.
-    cl::Event enqueue();
+    cl::Event enqueue(size_t local_size = kLocalSize);
 
     // After the queue has finished: the covered pixels the kernel found non-finite.
     uint32_t invalid_pixels();
@@ -72,6 +72,7 @@ private:
 // yardstick of the benchmarks. Waits for it; returns its device time in ms, and the
 // process's CPU time during it in *cpu_ms when given.
 double run_copy_gbuffer(OpenClRuntime& runtime, cl::Kernel& kernel, const GBuffer& gbuffer,
-                        const std::vector<uint32_t>& chunks, Image& out, double* cpu_ms = nullptr);
+                        const std::vector<uint32_t>& chunks, Image& out, double* cpu_ms = nullptr,
+                        size_t local_size = kLocalSize);
 
 } // namespace clshade

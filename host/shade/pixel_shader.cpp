@@ -333,7 +333,22 @@ void build_light_lists(const std::vector<ClsLight>& lights, const std::vector<fl
 
 } // namespace
 
-ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Image& out, const CoverageIndex* coverage)
+void premultiply(ClsMaterial& m, std::vector<ClsLight>& lights, ClsFrame& frame, bool scale_255)
+{
+    const double scale = scale_255 ? 255.0 : 1.0;
+    for (ClsLight& l : lights)
+        for (int c = 0; c < 4; ++c) {
+            l.diffuse[c] = static_cast<float>(scale * l.diffuse[c] * m.kd[c]);
+            l.specular[c] = static_cast<float>(scale * l.specular[c] * m.ks[c]);
+        }
+    for (int c = 0; c < 4; ++c) {
+        frame.ambient_sum[c] = static_cast<float>(scale * frame.ambient_sum[c] * m.ka[c]);
+        m.ke[c] = static_cast<float>(scale * m.ke[c]);
+    }
+}
+
+ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Image& out, const CoverageIndex* coverage,
+                              const ShadeOptions& options)
 {
     const auto start = Clock::now();
     CLS_CHECK(!inputs.materials.empty());
@@ -343,7 +358,6 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     frame.height = static_cast<uint32_t>(g.height);
     frame.stride = static_cast<uint32_t>(g.stride);
     frame.tiles_x = static_cast<uint32_t>((g.stride + kLightTile - 1) / kLightTile);
-    const uint32_t tiles_y = static_cast<uint32_t>((g.height + kLightTile - 1) / kLightTile);
     out.allocate(g.width, g.height, g.stride, out.format);
 
     // Kernel-side lights carry the effective range (own range shortened by the cutoff).
@@ -354,7 +368,7 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
         lights[i].attenuation[3] = ranges[i];
         finite_range = finite_range || (lights[i].position[3] != 0 && std::isfinite(ranges[i]));
     }
-    bool lists = light_lists_mode_ >= 0 ? light_lists_mode_ == 1 : finite_range && lights.size() > 1;
+    bool lists = options.light_lists >= 0 ? options.light_lists == 1 : finite_range && lights.size() > 1;
 
     // The coverage index: the rasterizer's, or one pass over the material plane.
     CoverageIndex own;
@@ -366,20 +380,58 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     if (coverage->pixels_covered > 0 && coverage->max_material >= inputs.materials.size())
         throw_bad_material(g, inputs.materials.size());
 
+    // Chunks wider than the kernel's 16 lanes need rows that they divide and no light
+    // lists (a chunk must lie in one light tile).
+    const int wanted = options.chunk_pixels;
+    const bool wide = wanted > kChunk && wanted <= kMaxChunk && g.stride % wanted == 0 && !lists;
+    const int chunk = wide ? wanted : kChunk;
+    stats.chunk_pixels = chunk;
+    std::vector<float> lo, hi;
+    list_chunks(g, *coverage, frame, chunk, lists ? &lo : nullptr, lists ? &hi : nullptr, out);
+    stats.pixels_covered = coverage->pixels_covered; // less the kernel's invalid pixels, below
+    stats.scan_ms = ms_since(start);
+    tile_offsets_.assign(1, 0);
+    tile_lights_.clear();
+    if (lists)
+        lists = make_light_lists(lights, lo, hi, frame.tiles_x, options.light_lists < 0);
+    stats.light_lists = lists;
+    stats.light_pairs = tile_lights_.size();
+    stats.chunks = chunks_.size();
+    stats.prepare_ms = ms_since(start);
+
+    const bool float_output = out.format == PixelFormat::Float;
+    KernelVariant variant = choose_variant(inputs, float_output, lists);
+    variant.chunk_pixels = chunk;
+    if (!options.skip_terms)
+        variant.keep_every_term();
+    std::vector<ClsMaterial> materials = inputs.materials;
+    if (variant.can_premultiply()) {
+        variant.premultiplied = true;
+        variant.scale_255 = !float_output && !variant.textures;
+        premultiply(materials[0], lights, frame, variant.scale_255);
+    }
+    stats.variant = build_options(variant);
+    if (inputs.precision == Precision::Double && !runtime_.device().fp64)
+        throw input_error("precision \"double\": the device ", runtime_.device().name,
+                          " has no cl_khr_fp64, expected a device with double precision");
+    if (!chunks_.empty())
+        launch(options, frame, materials, lights, g, inputs, out, stats);
+    stats.total_ms = ms_since(start);
+    return stats;
+}
+
+void PixelShader::list_chunks(const GBuffer& g, const CoverageIndex& coverage, const ClsFrame& frame, int chunk,
+                              std::vector<float>* lo, std::vector<float>* hi, Image& out)
+{
     // One pass over the index: list the chunks with a covered pixel, fill the others with
     // the background, and gather each light tile's bounds of the positions it shades.
+    const uint32_t tiles_y = static_cast<uint32_t>((g.height + kLightTile - 1) / kLightTile);
     const size_t tiles = static_cast<size_t>(frame.tiles_x) * tiles_y;
-    std::vector<float> lo, hi;
-    if (lists) {
-        lo.assign(tiles * 3, std::numeric_limits<float>::infinity());
-        hi.assign(tiles * 3, -std::numeric_limits<float>::infinity());
+    if (lo != nullptr) {
+        lo->assign(tiles * 3, std::numeric_limits<float>::infinity());
+        hi->assign(tiles * 3, -std::numeric_limits<float>::infinity());
     }
     const uint32_t background_rgba8 = pack_rgba8(frame.background);
-    // Chunks wider than the kernel's 16 lanes (a benchmark knob) need rows that they
-    // divide and no light lists (a chunk must lie in one light tile).
-    const bool wide = chunk_pixels_ > kChunk && chunk_pixels_ <= kMaxChunk && g.stride % chunk_pixels_ == 0 && !lists;
-    const int chunk = wide ? chunk_pixels_ : kChunk;
-    stats.chunk_pixels = chunk;
     // Bands of whole tile rows, one per thread; each band's list is kept between calls.
     const int threads = std::min<int>(worker_threads(), static_cast<int>(tiles_y));
     band_chunks_.resize(std::max<size_t>(band_chunks_.size(), threads));
@@ -387,125 +439,71 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     run_parallel(threads, [&](int t) {
         const int y0 = static_cast<int>(tiles_y * t / threads) * kLightTile;
         const int y1 = std::min(g.height, static_cast<int>(tiles_y * (t + 1) / threads) * kLightTile);
-        band_counts[t] = scan_band(g, *coverage, chunk, y0, y1, frame.tiles_x, frame, background_rgba8, out,
-                                   lists ? lo.data() : nullptr, lists ? hi.data() : nullptr, band_chunks_[t]);
+        band_counts[t] = scan_band(g, coverage, chunk, y0, y1, frame.tiles_x, frame, background_rgba8, out,
+                                   lo ? lo->data() : nullptr, hi ? hi->data() : nullptr, band_chunks_[t]);
     });
     chunks_.clear();
     for (int t = 0; t < threads; ++t)
         chunks_.insert(chunks_.end(), band_chunks_[t].begin(), band_chunks_[t].begin() + band_counts[t]);
-    stats.pixels_covered = coverage->pixels_covered; // less the kernel's invalid pixels, below
-    stats.scan_ms = ms_since(start);
-    tile_offsets_.assign(1, 0);
-    tile_lights_.clear();
-    if (lists) {
-        build_light_lists(lights, lo, hi, frame.tiles_x, tiles_y, threads, tile_offsets_, tile_lights_);
-        // Lists that cull almost nothing (ranges that reach most of the frame, as a tiny
-        // light_cutoff gives) only add the kernel's per-light tests and the indirection:
-        // in automatic mode, shade without them (the per-lane range test stays exact).
-        size_t covered_tiles = 0;
-        for (size_t t = 0; t < tiles; ++t)
-            covered_tiles += lo[3 * t] <= hi[3 * t];
-        if (light_lists_mode_ < 0 && tile_lights_.size() * 10 >= covered_tiles * lights.size() * 9) {
-            lists = false;
-            tile_offsets_.assign(1, 0);
-            tile_lights_.clear();
-        }
-    }
-    stats.light_lists = lists;
-    stats.light_pairs = tile_lights_.size();
-    if (tile_lights_.empty())
-        tile_lights_.push_back(0); // OpenCL buffers may not be empty
-    stats.chunks = chunks_.size();
-    stats.prepare_ms = ms_since(start);
-
-    const bool float_output = out.format == PixelFormat::Float;
-    stats.variant = variant_options(inputs, float_output, lists);
-    if (chunk != kChunk)
-        stats.variant += " -DCLS_CHUNK=" + std::to_string(chunk);
-    if (!skip_terms_)
-        for (const char* flag : {" -DCLS_NO_EMISSIVE", " -DCLS_NO_SPECULAR", " -DCLS_NO_ATTENUATION", " -DCLS_NO_RANGE",
-                                 " -DCLS_NO_LIGHT_ALPHA", " -DCLS_SINGLE_MATERIAL"}) {
-            const size_t at = stats.variant.find(flag);
-            if (at != std::string::npos)
-                stats.variant.erase(at, std::strlen(flag));
-        }
-    // One material in a float kernel that cannot overflow: fold Kd, Ks and Ka into the
-    // lights' colours and the ambient sum (kernels/shading_model.h, CLS_PREMULTIPLIED), and
-    // for RGBA8 without textures the 255 of the conversion too (with Ke; CLS_SCALE_255).
-    const auto has = [&](const char* flag) { return stats.variant.find(flag) != std::string::npos; };
-    std::vector<ClsMaterial> materials = inputs.materials;
-    if (has(" -DCLS_SINGLE_MATERIAL") && !has(" -DCLS_SATURATE") && !has(" -DCLS_DOUBLE")) {
-        stats.variant += " -DCLS_PREMULTIPLIED";
-        const bool scale_255 = !float_output && !has(" -DCLS_TEXTURES");
-        if (scale_255)
-            stats.variant += " -DCLS_SCALE_255";
-        const double scale = scale_255 ? 255.0 : 1.0;
-        ClsMaterial& m = materials[0];
-        for (ClsLight& l : lights)
-            for (int c = 0; c < 4; ++c) {
-                l.diffuse[c] = static_cast<float>(scale * l.diffuse[c] * m.kd[c]);
-                l.specular[c] = static_cast<float>(scale * l.specular[c] * m.ks[c]);
-            }
-        for (int c = 0; c < 4; ++c) {
-            frame.ambient_sum[c] = static_cast<float>(scale * frame.ambient_sum[c] * m.ka[c]);
-            m.ke[c] = static_cast<float>(scale * m.ke[c]);
-        }
-    }
-    if (inputs.precision == Precision::Double && !runtime_.device().fp64)
-        throw input_error("precision \"double\": the device ", runtime_.device().name,
-                          " has no cl_khr_fp64, expected a device with double precision");
-    if (!chunks_.empty()) {
-        // One kernel object per variant, kept: creating it again costs every frame.
-        auto found = kernels_.find(stats.variant);
-        if (found == kernels_.end())
-            found = kernels_.emplace(stats.variant, runtime_.kernel("shade_pixels.cl", "shade_pixels", stats.variant))
-                        .first;
-        cl::Kernel& kernel = found->second;
-        cl_call("running shade_pixels", [&] {
-            ShadePixelsInputs args;
-            args.frame = &frame;
-            args.materials = &materials;
-            args.lights = &lights;
-            args.gbuffer = &g;
-            args.chunks = &chunks_;
-            args.tile_offsets = &tile_offsets_;
-            args.tile_lights = &tile_lights_;
-            args.textures = inputs.textures.get();
-            ShadePixelsLaunch launch(runtime_, kernel, args, image_output_buffers(runtime_.context(), out));
-            const double cpu_before = process_cpu_ms();
-            cl::Event done = launch.enqueue();
-            // Map and unmap to make the host copy current (zero-copy on PoCL). Non-blocking:
-            // the in-order queue runs them after the kernel, and finish() waits for all.
-            const size_t plane = g.plane_size() * sizeof(float);
-            for (cl::Buffer& b : launch.outputs()) {
-                void* p = runtime_.queue().enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0, plane);
-                runtime_.queue().enqueueUnmapMemObject(b, p);
-            }
-            runtime_.queue().finish();
-            stats.kernel_cpu_ms = process_cpu_ms() - cpu_before;
-            stats.pixels_invalid = launch.invalid_pixels();
-            stats.pixels_covered -= stats.pixels_invalid;
-            stats.kernel_ms = event_ms(done);
-            return 0;
-        });
-    }
-    stats.total_ms = ms_since(start);
-    return stats;
 }
 
-double PixelShader::copy_kernel_ms(const GBuffer& g, Image& out, int chunk_pixels, double* cpu_ms)
+bool PixelShader::make_light_lists(const std::vector<ClsLight>& lights, const std::vector<float>& lo,
+                                   const std::vector<float>& hi, uint32_t tiles_x, bool automatic)
 {
-    CLS_CHECK(out.width == g.width && out.height == g.height && out.stride == g.stride);
-    if (chunks_.empty())
+    const size_t tiles = lo.size() / 3;
+    const uint32_t tiles_y = static_cast<uint32_t>(tiles / tiles_x);
+    const int threads = std::min<int>(worker_threads(), static_cast<int>(tiles_y));
+    build_light_lists(lights, lo, hi, tiles_x, tiles_y, threads, tile_offsets_, tile_lights_);
+    // Lists that cull almost nothing (ranges that reach most of the frame, as a tiny
+    // light_cutoff gives) only add the kernel's per-light tests and the indirection: in
+    // automatic mode, shade without them (the per-lane range test stays exact).
+    size_t covered_tiles = 0;
+    for (size_t t = 0; t < tiles; ++t)
+        covered_tiles += lo[3 * t] <= hi[3 * t];
+    if (automatic && tile_lights_.size() * 10 >= covered_tiles * lights.size() * 9) {
+        tile_offsets_.assign(1, 0);
+        tile_lights_.clear();
+        return false;
+    }
+    return true;
+}
+
+void PixelShader::launch(const ShadeOptions& options, const ClsFrame& frame,
+                         const std::vector<ClsMaterial>& materials, const std::vector<ClsLight>& lights,
+                         const GBuffer& g, const ShadingInputs& inputs, Image& out, ShadeStats& stats)
+{
+    // One kernel object per variant, kept: creating it again costs every frame.
+    auto found = kernels_.find(stats.variant);
+    if (found == kernels_.end())
+        found = kernels_.emplace(stats.variant, runtime_.kernel("shade_pixels.cl", "shade_pixels", stats.variant)).first;
+    cl::Kernel& kernel = found->second;
+    cl_call("running shade_pixels", [&] {
+        ShadePixelsInputs args;
+        args.frame = &frame;
+        args.materials = &materials;
+        args.lights = &lights;
+        args.gbuffer = &g;
+        args.chunks = &chunks_;
+        args.tile_offsets = &tile_offsets_;
+        args.tile_lights = &tile_lights_;
+        args.textures = inputs.textures.get();
+        ShadePixelsLaunch launch(runtime_, kernel, args, image_output_buffers(runtime_.context(), out));
+        const double cpu_before = process_cpu_ms();
+        cl::Event done = launch.enqueue(options.local_size);
+        // Map and unmap to make the host copy current (zero-copy on PoCL). Non-blocking:
+        // the in-order queue runs them after the kernel, and finish() waits for all.
+        const size_t plane = g.plane_size() * sizeof(float);
+        for (cl::Buffer& b : launch.outputs()) {
+            void* p = runtime_.queue().enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0, plane);
+            runtime_.queue().enqueueUnmapMemObject(b, p);
+        }
+        runtime_.queue().finish();
+        stats.kernel_cpu_ms = process_cpu_ms() - cpu_before;
+        stats.pixels_invalid = launch.invalid_pixels();
+        stats.pixels_covered -= stats.pixels_invalid;
+        stats.kernel_ms = event_ms(done);
         return 0;
-    const bool float_output = out.format == PixelFormat::Float;
-    std::string options = "-cl-std=CL1.2";
-    if (float_output)
-        options += " -DCLS_OUTPUT_FLOAT";
-    if (chunk_pixels != kChunk)
-        options += " -DCLS_CHUNK=" + std::to_string(chunk_pixels);
-    cl::Kernel kernel = runtime_.kernel("copy_gbuffer.cl", "copy_gbuffer", options);
-    return cl_call("running copy_gbuffer", [&] { return run_copy_gbuffer(runtime_, kernel, g, chunks_, out, cpu_ms); });
+    });
 }
 
 } // namespace clshade

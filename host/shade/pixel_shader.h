@@ -19,6 +19,7 @@
 #include "host/gbuffer/gbuffer.h"
 #include "host/image/image.h"
 #include "host/opencl/opencl_runtime.h"
+#include "host/opencl/shade_pixels_launch.h"
 #include "host/model/kernel_variant.h"
 #include "host/model/shading_inputs.h"
 
@@ -45,6 +46,18 @@ struct ShadeStats {
     double total_ms = 0; // wall time of the whole call
 };
 
+// How shade() runs the kernel. The defaults are the product's; the benchmarks and tests
+// vary them to compare kernel shapes and variants.
+struct ShadeOptions {
+    int light_lists = -1; // per-tile light lists: -1 automatic, 0 off, 1 on
+    // Pixels per work-item: 16, or 32 where the rows are a multiple of it and light lists
+    // are off (each part of 16 lanes is shaded in turn).
+    int chunk_pixels = kChunk;
+    size_t local_size = kLocalSize; // the OpenCL local size
+    // false: the full kernel (every term, per-pixel materials) whatever the scene needs.
+    bool skip_terms = true;
+};
+
 class PixelShader {
 public:
     explicit PixelShader(OpenClRuntime& runtime) : runtime_(runtime) {}
@@ -54,39 +67,33 @@ public:
     // non-finite position or normal, get the frame's background. `coverage` is the
     // G-buffer's coverage index (host/raster/coverage.h) when the caller has it, as after
     // rasterize(); it must describe `gbuffer` as it is now. Without it, shade() builds one
-    // from the material plane.
+    // from the material plane. Each new variant or option builds a kernel, kept.
     ShadeStats shade(const GBuffer& gbuffer, const ShadingInputs& inputs, Image& out,
-                     const CoverageIndex* coverage = nullptr);
-
-    // Forces per-tile light lists on or off (default: on when a light has a finite
-    // effective range and there is more than one light). For benchmarks.
-    void set_light_lists(int mode) { light_lists_mode_ = mode; }
-
-    // Kernel shape knobs for benchmarks: the OpenCL local size (default 8) and the pixels
-    // per work-item (16, or 32 where the rows are a multiple of it and light lists are
-    // off; each part of 16 lanes is shaded in turn). Each new value builds a new variant.
-    void set_local_size(int local) { local_size_ = local; }
-    // false: build the full kernel (every term, per-pixel materials) whatever the scene
-    // needs, for tests and benchmarks that compare it with the skipped-term variants.
-    void set_skip_terms(bool skip) { skip_terms_ = skip; }
-    void set_chunk_pixels(int pixels) { chunk_pixels_ = pixels; }
-
-    // Device time (ms) of kernels/copy_gbuffer.cl, the memory-bound yardstick: it reads
-    // the same G-buffer planes over the chunks of the last shade() call (same G-buffer)
-    // and writes `out` in its format (as shade left it); no lighting.
-    // *cpu_ms, when given, receives the CPU time the launch took (see kernel_cpu_ms).
-    double copy_kernel_ms(const GBuffer& gbuffer, Image& out, int chunk_pixels = kChunk, double* cpu_ms = nullptr);
+                     const CoverageIndex* coverage = nullptr, const ShadeOptions& options = {});
 
 private:
+    // Lists the chunks to shade and fills the others with the background; with lists,
+    // also gathers each light tile's position bounds into lo and hi.
+    void list_chunks(const GBuffer& g, const CoverageIndex& coverage, const ClsFrame& frame, int chunk,
+                     std::vector<float>* lo, std::vector<float>* hi, Image& out);
+    // Builds the per-tile light lists from the tile bounds; false when, in automatic mode,
+    // they would cull almost nothing (then none are kept).
+    bool make_light_lists(const std::vector<ClsLight>& lights, const std::vector<float>& lo,
+                          const std::vector<float>& hi, uint32_t tiles_x, bool automatic);
+    // Runs the kernel built with stats.variant over the chunk list.
+    void launch(const ShadeOptions& options, const ClsFrame& frame,
+                const std::vector<ClsMaterial>& materials, const std::vector<ClsLight>& lights,
+                const GBuffer& g, const ShadingInputs& inputs, Image& out, ShadeStats& stats);
+
     OpenClRuntime& runtime_;
-    int light_lists_mode_ = -1; // -1 automatic, 0 off, 1 on
-    int local_size_ = 8;
-    int chunk_pixels_ = kChunk;
-    bool skip_terms_ = true;
     std::map<std::string, cl::Kernel> kernels_; // by build options
     std::vector<uint32_t> chunks_;
     std::vector<std::vector<uint32_t>> band_chunks_; // per thread of the preparation pass
     std::vector<uint32_t> tile_offsets_, tile_lights_;
 };
+
+// Folds the single material's Kd, Ks and Ka into the lights' colours and the ambient sum,
+// and with scale_255 the RGBA8 conversion's 255 too (with Ke): CLS_PREMULTIPLIED.
+void premultiply(ClsMaterial& material, std::vector<ClsLight>& lights, ClsFrame& frame, bool scale_255);
 
 } // namespace clshade

@@ -7,6 +7,7 @@
 
 #include "host/common/timing.h"
 #include "host/image/rgba8.h"
+#include "host/opencl/shade_pixels_launch.h"
 #include "host/common/errors.h"
 #include "host/common/parallel.h"
 #include "host/texture/texture.h"
@@ -14,10 +15,7 @@
 namespace clshade {
 namespace {
 
-// A fixed local size: every new local size costs PoCL a compile at its first launch.
-constexpr size_t kLocal = 8;
-
-size_t padded_global(size_t items) { return (items + kLocal - 1) / kLocal * kLocal; }
+size_t padded_global(size_t items) { return (items + kLocalSize - 1) / kLocalSize * kLocalSize; }
 
 
 // The per-pixel kernels' variant options without the texture ones (the vertex kernel
@@ -164,7 +162,7 @@ VertexShadeStats VertexShader::shade_vertices(const std::vector<VertexObject>& o
         cl::Event done;
         runtime_.queue().enqueueNDRangeKernel(kernel, cl::NullRange,
                                               cl::NDRange(padded_global(chunk_first_.size())),
-                                              cl::NDRange(kLocal), nullptr, &done);
+                                              cl::NDRange(kLocalSize), nullptr, &done);
         for (auto& b : outputs) {
             void* p = runtime_.queue().enqueueMapBuffer(b, CL_TRUE, CL_MAP_READ, 0, padded * 4);
             runtime_.queue().enqueueUnmapMemObject(b, p);

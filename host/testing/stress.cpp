@@ -880,9 +880,9 @@ KernelRun shade_with_options(OpenClRuntime& runtime, const GBuffer& g, const Sha
         if (any)
             chunks.push_back(static_cast<uint32_t>(base));
     }
-    run.options = variant_options(in, output != KernelOutput::Rgba8, false) +
-                  (output == KernelOutput::Double ? " -DCLS_OUTPUT_DOUBLE" : "") +
-                  (extra_options.empty() ? "" : " " + extra_options);
+    KernelVariant variant = choose_variant(in, output != KernelOutput::Rgba8, false);
+    variant.output_double = output == KernelOutput::Double;
+    run.options = build_options(variant) + (extra_options.empty() ? "" : " " + extra_options);
     if (chunks.empty())
         return run;
     const int planes = output == KernelOutput::Rgba8 ? 1 : 4;

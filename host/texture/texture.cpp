@@ -214,16 +214,4 @@ std::shared_ptr<const SceneTextures> bind_scene_textures(
     });
 }
 
-std::string texture_variant_options(const SceneTextures* textures)
-{
-    if (!kernel_samples_textures(textures))
-        return "";
-    std::string o = " -DCLS_TEXTURES";
-    if (textures->rgba8)
-        o += " -DCLS_TEX_RGBA8";
-    if (textures->any_second)
-        o += " -DCLS_TEX_SECOND";
-    return o;
-}
-
 } // namespace clshade

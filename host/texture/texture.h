@@ -83,11 +83,6 @@ std::shared_ptr<const SceneTextures> load_scene_textures(const Scene& scene);
 std::shared_ptr<const SceneTextures> bind_scene_textures(
     const Scene& scene, const std::vector<std::pair<std::filesystem::path, TextureImage>>& images);
 
-// OpenCL build options for the textured kernel variant: "" without textures the kernels
-// sample, else " -DCLS_TEXTURES", plus " -DCLS_TEX_RGBA8" for a packed texel buffer and
-// " -DCLS_TEX_SECOND" when a material has a second_map.
-std::string texture_variant_options(const SceneTextures* textures);
-
 // Whether the kernels take the texture arguments (some material has a base_map).
 inline bool kernel_samples_textures(const SceneTextures* textures)
 {
