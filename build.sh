@@ -16,6 +16,9 @@ packages=(
   cmake g++ make pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libglm-dev libopenmesh-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev
+  # Rendered images are encoded without OpenImageIO: PNG through libdeflate, EXR through
+  # OpenEXR (host/image_encode.h).
+  libdeflate-dev libopenexr-dev
   # OpenImageIO's CMake package names its command-line tools and fails without them.
   openimageio-tools
   libgtest-dev

@@ -7,11 +7,15 @@
 #include <new>
 #include <vector>
 
+#include <sys/mman.h>
+
 namespace clshade {
 
 template <typename T, std::size_t Alignment = 4096>
 struct AlignedAllocator {
     using value_type = T;
+    static constexpr std::size_t kHugePage = std::size_t(2) << 20;
+    static constexpr std::size_t kHugeFrom = std::size_t(4) << 20;
     template <typename U>
     struct rebind {
         using other = AlignedAllocator<U, Alignment>;
@@ -22,10 +26,18 @@ struct AlignedAllocator {
 
     T* allocate(std::size_t n)
     {
-        std::size_t bytes = (n * sizeof(T) + Alignment - 1) / Alignment * Alignment;
-        void* p = std::aligned_alloc(Alignment, bytes == 0 ? Alignment : bytes);
+        // Large planes (an image's, a G-buffer's) are asked for in 2 MiB huge pages: their
+        // first touch then costs a page fault per 2 MiB instead of per 4 KiB, the larger
+        // part of a first render's rasterization time otherwise. Where transparent huge
+        // pages are off, madvise does nothing.
+        const bool huge = n * sizeof(T) >= kHugeFrom;
+        const std::size_t align = huge ? kHugePage : Alignment;
+        std::size_t bytes = (n * sizeof(T) + align - 1) / align * align;
+        void* p = std::aligned_alloc(align, bytes == 0 ? align : bytes);
         if (p == nullptr)
             throw std::bad_alloc();
+        if (huge)
+            madvise(p, bytes, MADV_HUGEPAGE);
         return static_cast<T*>(p);
     }
     void deallocate(T* p, std::size_t) noexcept { std::free(p); }

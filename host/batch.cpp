@@ -326,7 +326,7 @@ struct Work {
     std::shared_ptr<const Raster> raster;
     bool full_render = false;
     std::string gbuffer = "none"; // "rasterized", "reused" or "none"
-    double raster_ms = 0, shade_ms = 0, kernel_ms = 0, kernel_build_ms = 0, write_ms = 0;
+    double raster_ms = 0, shade_ms = 0, kernel_ms = 0, kernel_build_ms = 0, write_ms = 0, encode_ms = 0;
     Clock::time_point started;
     Image image;
     RenderReport report;
@@ -685,8 +685,9 @@ BatchSummary run_batch(const BatchOptions& options)
 
     StopSignals signals;
     std::mutex renderer_mutex; // the mesh cache: geometry() on the prepare thread, render() here
-    // Writing a PNG (zlib) takes several times as long as shading it, so there is a
-    // writer per core; the manifest, the counts and the progress are theirs, one at a time.
+    // Encoding an image can take longer than shading it (small compression always does),
+    // so there is a writer per core; the manifest, the counts and the progress are theirs,
+    // one at a time.
     const size_t writers = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 4);
     BoundedQueue<std::unique_ptr<Work>> prepared(2), shaded(writers);
     std::mutex report_mutex;
@@ -765,8 +766,10 @@ BatchSummary run_batch(const BatchOptions& options)
             if (w.error.empty()) {
                 try {
                     const auto t = Clock::now();
-                    write_image(w.image, path);
+                    ImageWriteTimes times;
+                    write_image(w.image, path, options.compression, &times);
                     w.write_ms = ms_since(t);
+                    w.encode_ms = times.encode_ms;
                     bytes = std::filesystem::file_size(path);
                 } catch (const std::exception& e) {
                     w.error = e.what();
@@ -785,6 +788,7 @@ BatchSummary run_batch(const BatchOptions& options)
                         {"kernel_ms", w.kernel_ms},
                         {"kernel_build_ms", w.kernel_build_ms},
                         {"write_ms", w.write_ms},
+                        {"encode_ms", w.encode_ms},
                         {"total_ms", ms_since(w.started)}};
             if (options.shard_count > 1)
                 row["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);

@@ -43,6 +43,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/image_encode.h"
+
 namespace clshade {
 
 struct BatchJob {
@@ -91,6 +93,7 @@ struct BatchOptions {
     int device = -1;
     size_t max_memory = size_t(8) << 30; // bounds G-buffers and meshes
     int progress = -1; // -1: a bar when stdout is a terminal; 0: log lines; 1: bar
+    Compression compression = Compression::Fast; // the images' encoding (host/image_encode.h)
 };
 
 struct BatchSummary {

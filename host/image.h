@@ -31,10 +31,21 @@ struct Image {
 // or absent. Throws InputError for an unknown extension or a failed write.
 void write_image(const Image& image, const std::filesystem::path& file);
 
+enum class Compression; // host/image_encode.h: fast (the default) or small files
+
+// What writing an image took: encoding it in memory, and writing the file.
+struct ImageWriteTimes {
+    double encode_ms = 0, write_ms = 0;
+};
+
+// write_image with a compression setting, and optionally its times.
+void write_image(const Image& image, const std::filesystem::path& file, Compression compression,
+                 ImageWriteTimes* times = nullptr);
+
 // The extension check write_image does, for refusing bad output names before any work.
 void check_output_path(const std::filesystem::path& file, const char* option);
 
-// Reads an image file (any format OpenImageIO reads) as float RGBA planes, row 0 at the
+// Reads an image file (any format OpenImageIO reads, through host/oiio_module.h) as float RGBA planes, row 0 at the
 // top; grey and RGB expand as OpenGL does (alpha 1). Throws InputError.
 Image read_image_float(const std::filesystem::path& file);
 

@@ -5,9 +5,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
-
 #include "host/errors.h"
+#include "host/oiio_module.h"
 
 namespace clshade {
 namespace {
@@ -15,21 +14,18 @@ namespace {
 std::vector<uint8_t> read_rgba8(const std::filesystem::path& file, int& width, int& height)
 {
     // Straight (unassociated) alpha, as written: PNG colours must not be premultiplied.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(file.string(), &config);
-    if (!in)
-        throw input_error(file.string(), ": cannot read image: ", OIIO::geterror());
-    const OIIO::ImageSpec& spec = in->spec();
-    width = spec.width;
-    height = spec.height;
-    std::vector<uint8_t> raw(static_cast<size_t>(width) * height * spec.nchannels);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, raw.data()))
-        throw input_error(file.string(), ": cannot read image: ", in->geterror());
+    ImageFile pixels;
+    const ImageReadResult read =
+        oiio_module(file.string() + ": reading the image").read_image(file.string(), ReadAs::Bytes, nullptr, pixels);
+    if (read.status != ImageReadResult::Ok)
+        throw input_error(file.string(), ": cannot read image: ", read.error);
+    width = pixels.width;
+    height = pixels.height;
+    const std::vector<uint8_t>& raw = pixels.bytes;
     std::vector<uint8_t> rgba(static_cast<size_t>(width) * height * 4, 255);
     for (size_t i = 0; i < static_cast<size_t>(width) * height; ++i)
-        for (int c = 0; c < std::min(spec.nchannels, 4); ++c)
-            rgba[4 * i + c] = raw[i * spec.nchannels + c];
+        for (int c = 0; c < std::min(pixels.channels, 4); ++c)
+            rgba[4 * i + c] = raw[i * pixels.channels + c];
     return rgba;
 }
 

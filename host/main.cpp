@@ -2,14 +2,16 @@
 //
 //   clshade render SCENE.json -o OUT.png|OUT.exr [--size WxH] [--gbuffer-out GB.exr]
 //                  [--stats STATS.json] [--reference] [--device N] [--precision P]
-//                  [--mode pixel|vertex|compare]
+//                  [--mode pixel|vertex|compare] [--compression fast|small]
 //   clshade shade  GB.exr SCENE.json -o OUT.png|OUT.exr [--stats STATS.json] [--reference]
+//                  [--compression fast|small]
 //   clshade info
 //   clshade batch  JOBS.json -o OUTDIR [--shard I/N] [--jobs-from-stdin] [--reference]
 //                  [--device N] [--max-memory M] [--progress auto|bar|log]   (host/batch.h)
 //
 // Exit codes: 0 success, 1 usage error, 2 bad input (batch: or any job failed), 3 OpenCL
 // device problem, 130 batch stopped by SIGINT/SIGTERM (rerun to resume).
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -19,7 +21,10 @@
 
 #include "host/batch.h"
 #include "host/errors.h"
+#include "host/driver_cache.h"
 #include "host/image.h"
+#include "host/image_encode.h"
+#include "host/process_clock.h"
 #include "host/renderer.h"
 
 namespace clshade {
@@ -33,7 +38,12 @@ struct CommonOptions {
     std::string precision;
     std::string max_memory = "8G";
     std::string mode; // render only: pixel, vertex or compare (overrides the scene's shading.mode)
+    std::string compression = "fast"; // host/image_encode.h
 };
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 void apply_mode(Scene& scene, const std::string& mode)
 {
@@ -56,13 +66,17 @@ std::filesystem::path sibling_output(const std::filesystem::path& out, const std
 // Writes every image to a temporary file beside its name first and renames them into
 // place only when all are written: a failure leaves none of them (renames themselves do
 // not fail between files of one folder in practice; each file is whole in any case).
-void write_images(const std::vector<std::pair<const Image*, std::filesystem::path>>& images)
+void write_images(const std::vector<std::pair<const Image*, std::filesystem::path>>& images,
+                  Compression compression, ImageWriteTimes& times)
 {
     std::vector<std::filesystem::path> temporaries;
     try {
         for (const auto& [image, file] : images) {
             temporaries.push_back(temporary_path_for(file));
-            write_image(*image, temporaries.back());
+            ImageWriteTimes t;
+            write_image(*image, temporaries.back(), compression, &t);
+            times.encode_ms += t.encode_ms;
+            times.write_ms += t.write_ms;
         }
     } catch (...) {
         std::error_code ec;
@@ -178,7 +192,7 @@ void print_summary(const RenderReport& r)
                 "(kernel %.2f ms), total %.2f ms, kernel build %.1f ms (%s)\n",
                 r.width, r.height, r.triangles, r.pixels_covered, r.device.c_str(), r.raster_ms,
                 r.shade_ms, r.kernel_ms, r.total_ms, r.kernel_build_ms,
-                r.kernel_build_ms > 0 ? "cold: built in this run" : "warm: already built");
+                kernel_cache_words(r.kernel_cache));
     if (r.pixels_invalid > 0)
         std::printf("clshade: %zu covered pixels had non-finite inputs and were written as the "
                     "background\n",
@@ -209,10 +223,28 @@ PixelFormat format_for(const std::string& output)
     return ext == ".exr" ? PixelFormat::Float : PixelFormat::Rgba8;
 }
 
+// The time each stage of a run took, in ms, for --stats "stages" (README, --stats).
+nlohmann::json stages_json(double scene_ms, double setup_ms, const RenderReport& r, const ImageWriteTimes& w)
+{
+    return {{"start_to_main", process_clock().before_main_ms},
+            {"scene", scene_ms},
+            {"opencl_setup", setup_ms},
+            {"textures", r.textures_ms},
+            {"meshes", r.meshes_ms},
+            {"rasterization", r.raster_ms},
+            {"kernel_program", r.kernel_build_ms},
+            {"shading", r.shade_ms},
+            {"encoding", w.encode_ms},
+            {"writing", w.write_ms}};
+}
+
 int run_render(const std::string& scene_file, const std::string& size, const std::string& gbuffer_out,
                const CommonOptions& o)
 {
+    const Compression compression = parse_compression(o.compression, "--compression");
+    auto t = Clock::now();
     Scene scene = load_scene(scene_file);
+    const double scene_ms = ms_since(t);
     if (!size.empty())
         parse_size(size, scene.image.width, scene.image.height);
     apply_precision(scene, o.precision);
@@ -236,17 +268,25 @@ int run_render(const std::string& scene_file, const std::string& size, const std
     request.gbuffer_out = gbuffer_out;
     check_memory(scene.image.width, scene.image.height, request, !gbuffer_out.empty(),
                  size.empty() ? scene_file + ": image" : "--size " + size);
+    t = Clock::now();
     Renderer renderer(o.device);
+    const double setup_ms = ms_since(t);
     renderer.set_max_memory(request.max_memory);
     RenderReport report;
     CompareImages compare;
     Image image = renderer.render(scene, request, report, comparing ? &compare : nullptr);
+    ImageWriteTimes written;
     if (comparing)
-        write_images({{&image, output}, {&compare.vertex, vertex_output}, {&compare.diff, diff_output}});
+        write_images({{&image, output}, {&compare.vertex, vertex_output}, {&compare.diff, diff_output}},
+                     compression, written);
     else
-        write_image(image, o.output);
-    if (!o.stats.empty())
-        write_json_file(report.to_json(), o.stats);
+        write_image(image, o.output, compression, &written);
+    if (!o.stats.empty()) {
+        nlohmann::json j = report.to_json();
+        j["stages"] = stages_json(scene_ms, setup_ms, report, written);
+        j["compression"] = compression_name(compression);
+        write_json_file(j, o.stats);
+    }
     print_summary(report);
     print_compare(report);
     return 0;
@@ -254,7 +294,10 @@ int run_render(const std::string& scene_file, const std::string& size, const std
 
 int run_shade(const std::string& gbuffer_file, const std::string& scene_file, const CommonOptions& o)
 {
+    const Compression compression = parse_compression(o.compression, "--compression");
+    auto t = Clock::now();
     Scene scene = load_scene(scene_file);
+    const double scene_ms = ms_since(t);
     apply_precision(scene, o.precision);
     check_output_path(o.output, "-o");
     check_stats_path(o.stats);
@@ -262,7 +305,9 @@ int run_shade(const std::string& gbuffer_file, const std::string& scene_file, co
     request.reference = o.reference;
     request.format = format_for(o.output);
     request.max_memory = parse_memory(o.max_memory);
+    t = Clock::now();
     GBuffer gbuffer = read_gbuffer_exr(gbuffer_file, request.max_memory);
+    const double gbuffer_ms = ms_since(t);
     scene.image.width = gbuffer.width;
     scene.image.height = gbuffer.height;
     check_memory(gbuffer.width, gbuffer.height, request, false, gbuffer_file);
@@ -274,12 +319,20 @@ int run_shade(const std::string& gbuffer_file, const std::string& scene_file, co
                                   ", expected an index below the ", scene.materials.size(),
                                   " materials of ", scene_file);
         }
+    t = Clock::now();
     Renderer renderer(o.device);
+    const double setup_ms = ms_since(t);
     RenderReport report;
     Image image = renderer.shade(gbuffer, scene, request, report);
-    write_image(image, o.output);
-    if (!o.stats.empty())
-        write_json_file(report.to_json(), o.stats);
+    ImageWriteTimes written;
+    write_image(image, o.output, compression, &written);
+    if (!o.stats.empty()) {
+        nlohmann::json j = report.to_json();
+        j["stages"] = stages_json(scene_ms, setup_ms, report, written);
+        j["stages"]["gbuffer_file"] = gbuffer_ms;
+        j["compression"] = compression_name(compression);
+        write_json_file(j, o.stats);
+    }
     print_summary(report);
     return 0;
 }
@@ -303,7 +356,7 @@ int run_info()
 }
 
 struct BatchCommand {
-    std::string jobs, out_dir, shard, max_memory = "8G", progress = "auto";
+    std::string jobs, out_dir, shard, max_memory = "8G", progress = "auto", compression = "fast";
     bool jobs_from_stdin = false, reference = false;
     int device = -1;
 };
@@ -320,6 +373,7 @@ int run_batch_command(const BatchCommand& c)
     options.device = c.device;
     options.max_memory = parse_memory(c.max_memory);
     options.progress = c.progress == "bar" ? 1 : c.progress == "log" ? 0 : -1;
+    options.compression = parse_compression(c.compression, "--compression");
     const BatchSummary s = run_batch(options);
     std::printf("clshade batch: %zu jobs: %zu done, %zu already done, %zu failed%s; %zu G-buffers "
                 "rasterized; %.2f s (%.2f renders/s); manifest %s\n",
@@ -339,6 +393,8 @@ void add_common(CLI::App* cmd, CommonOptions& o)
     cmd->add_option("--device", o.device, "OpenCL device number (see `clshade info`)");
     cmd->add_option("--precision", o.precision, "precise (default), fast or double");
     cmd->add_option("--max-memory", o.max_memory, "Refuse renders needing more memory (default 8G)");
+    cmd->add_option("--compression", o.compression,
+                    "fast (default: quick PNG/EXR encoding) or small (smallest files, several times slower)");
 }
 
 } // namespace
@@ -347,6 +403,7 @@ void add_common(CLI::App* cmd, CommonOptions& o)
 int main(int argc, char** argv)
 {
     using namespace clshade;
+    process_clock(); // main()'s start, for --stats "stages"
     CLI::App app{"clshade: deferred shading with OpenCL kernels"};
     app.require_subcommand(1);
     CommonOptions render_options, shade_options;
@@ -383,6 +440,8 @@ int main(int argc, char** argv)
                       "Refuse jobs and meshes needing more memory (default 8G)");
     batch->add_option("--progress", batch_options.progress, "auto (bar on a terminal), bar or log")
         ->check(CLI::IsMember({"auto", "bar", "log"}));
+    batch->add_option("--compression", batch_options.compression,
+                      "fast (default) or small: the images' encoding, as for render");
 
     try {
         app.parse(argc, argv);

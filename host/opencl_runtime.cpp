@@ -1,7 +1,9 @@
 #include "host/opencl_runtime.h"
 
 #include <chrono>
+#include <set>
 
+#include "host/driver_cache.h"
 #include "host/kernel_sources.h"
 
 namespace clshade {
@@ -103,6 +105,8 @@ cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& ker
     auto it = programs_.find(key);
     if (it == programs_.end()) {
         auto start = std::chrono::steady_clock::now();
+        const DriverCacheProbe probe(info_.platform);
+        const std::set<std::string> before = probe.known() ? probe.entries() : std::set<std::string>{};
         std::string source = kernel_program_source(file);
         cl::Program program(context_, source);
         try {
@@ -119,6 +123,13 @@ cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& ker
         build_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                                 start).count();
         ++builds_;
+        if (probe.known()) {
+            const std::set<std::string> after = probe.entries();
+            bool added = false;
+            for (const std::string& e : after)
+                added = added || !before.count(e);
+            ++(added ? compiled_ : cache_hits_);
+        }
         it = programs_.emplace(key, program).first;
     }
     return cl_call("creating a kernel", [&] { return cl::Kernel(it->second, kernel.c_str()); });

@@ -52,6 +52,10 @@ public:
     // Milliseconds spent building programs so far, and how many were built.
     double build_ms() const { return build_ms_; }
     int builds() const { return builds_; }
+    // Of those builds, how many the driver compiled and how many it took from its own
+    // kernel cache, where that can be told (host/driver_cache.h; else neither counts).
+    int builds_compiled() const { return compiled_; }
+    int builds_from_driver_cache() const { return cache_hits_; }
 
 private:
     DeviceInfo info_;
@@ -60,6 +64,7 @@ private:
     std::map<std::string, cl::Program> programs_;
     double build_ms_ = 0;
     int builds_ = 0;
+    int compiled_ = 0, cache_hits_ = 0;
 };
 
 // Runs an OpenCL call and turns a cl::Error into a DeviceError that says what failed.

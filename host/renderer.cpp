@@ -5,6 +5,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "host/driver_cache.h"
 #include "host/errors.h"
 #include "host/reference.h"
 #include "host/texture.h"
@@ -25,6 +26,22 @@ glm::dmat4 model_matrix(const Transform& t)
     if (t.rotate_deg != 0)
         m = glm::rotate(m, glm::radians(t.rotate_deg), glm::normalize(t.rotate_axis));
     return glm::scale(m, t.scale);
+}
+
+// The kernel builds since `before` (runtime counts: builds, compiled, cache hits), as
+// RenderReport::kernel_cache.
+struct BuildCounts {
+    int builds, compiled, cache_hits;
+};
+BuildCounts build_counts(const OpenClRuntime& r)
+{
+    return {r.builds(), r.builds_compiled(), r.builds_from_driver_cache()};
+}
+std::string cache_state_since(const OpenClRuntime& r, const BuildCounts& before)
+{
+    const BuildCounts now = build_counts(r);
+    return kernel_cache_state(now.builds - before.builds, now.compiled - before.compiled,
+                              now.cache_hits - before.cache_hits);
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
@@ -60,7 +77,7 @@ nlohmann::json RenderReport::to_json() const
                         {"kernel_ms", kernel_ms},
                         {"total_ms", total_ms},
                         {"kernel_build_ms", kernel_build_ms},
-                        {"kernel_cache", kernel_build_ms > 0 ? "built in this run" : "reused"},
+                        {"kernel_cache", kernel_cache},
                         {"device", device},
                         {"variant", variant}};
     if (reference) {
@@ -152,6 +169,7 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
 {
     const auto start = Clock::now();
     const double build_before = runtime_.build_ms();
+    const BuildCounts counts_before = build_counts(runtime_);
     report.width = scene.image.width;
     report.height = scene.image.height;
     report.device = runtime_.device().name;
@@ -159,8 +177,10 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     // Per-vertex shading reads each pixel's triangle and barycentrics (the same rasterizer).
     const ShadingMode mode = scene.shading.mode;
     std::shared_ptr<const SceneTextures> textures = load_scene_textures(scene);
+    report.textures_ms = ms_since(start);
     Geometry geo = geometry(scene);
     report.load_ms = ms_since(start);
+    report.meshes_ms = report.load_ms - report.textures_ms;
     report.triangles = geo.mesh.triangle_count();
 
     const auto raster_start = Clock::now();
@@ -194,11 +214,13 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     if (mode == ShadingMode::Vertex) {
         Image image = shade_vertex_path(gbuffer, geo, scene, inputs, request, report, report.raster_ms);
         report.kernel_build_ms = runtime_.build_ms() - build_before;
+        report.kernel_cache = cache_state_since(runtime_, counts_before);
         report.total_ms = ms_since(start) - report.reference_ms;
         return image;
     }
     Image image = shade_gbuffer(gbuffer, &coverage, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
+    report.kernel_cache = cache_state_since(runtime_, counts_before);
     report.total_ms = ms_since(start) - report.reference_ms;
     if (mode == ShadingMode::Compare) {
         // After the per-pixel figures, which it leaves as they are. A caller without room
@@ -214,6 +236,7 @@ Image Renderer::shade(const GBuffer& gbuffer, const Scene& scene, const RenderRe
 {
     const auto start = Clock::now();
     const double build_before = runtime_.build_ms();
+    const BuildCounts counts_before = build_counts(runtime_);
     report.width = gbuffer.width;
     report.height = gbuffer.height;
     report.device = runtime_.device().name;
@@ -227,6 +250,7 @@ Image Renderer::shade(const GBuffer& gbuffer, const Scene& scene, const RenderRe
     inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
     Image image = shade_gbuffer(gbuffer, nullptr, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
+    report.kernel_cache = cache_state_since(runtime_, counts_before);
     report.total_ms = ms_since(start) - report.reference_ms;
     return image;
 }
@@ -236,6 +260,7 @@ Image Renderer::shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& co
 {
     const auto start = Clock::now();
     const double build_before = runtime_.build_ms();
+    const BuildCounts counts_before = build_counts(runtime_);
     report.width = gbuffer.width;
     report.height = gbuffer.height;
     report.device = runtime_.device().name;
@@ -243,6 +268,7 @@ Image Renderer::shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& co
     inputs.textures = load_scene_textures(scene);
     Image image = shade_gbuffer(gbuffer, &coverage, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
+    report.kernel_cache = cache_state_since(runtime_, counts_before);
     report.total_ms = ms_since(start) - report.reference_ms;
     return image;
 }

@@ -42,6 +42,10 @@ struct RenderReport {
     double load_ms = 0, raster_ms = 0, shade_ms = 0, reference_ms = 0, total_ms = 0;
     double kernel_ms = 0;       // device time of the shading kernel
     double kernel_build_ms = 0; // building kernel variants during this render (0 when cached)
+    // What those builds were (host/driver_cache.h kernel_cache_state): reused, compiled,
+    // driver_cache or built.
+    std::string kernel_cache = "reused";
+    double textures_ms = 0, meshes_ms = 0; // parts of load_ms (render only)
     std::string device;
     std::string variant;
     std::optional<nlohmann::json> reference; // max_abs, rmse, psnr_db, ...

@@ -5,9 +5,9 @@
 #include <functional>
 #include <unordered_map>
 
-#include <OpenImageIO/imageio.h>
 
 #include "host/errors.h"
+#include "host/oiio_module.h"
 #include "host/gbuffer.h"
 #include "host/opencl_runtime.h"
 
@@ -119,39 +119,33 @@ TextureImage load_texture(const std::filesystem::path& file, const std::string& 
         throw input_error(who, ": \"", name, "\": not a regular file, ", expected);
     if (std::filesystem::file_size(file, ec) == 0 && !ec)
         throw input_error(who, ": \"", name, "\": the file is empty (0 bytes), ", expected);
-    // Straight alpha, as stored: OpenImageIO would otherwise premultiply PNG and TIFF
-    // colours by alpha, which an OpenGL texture does not.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(name, &config);
-    if (!in) {
-        std::string why = OIIO::geterror();
+    // Straight alpha, as stored (the module asks OpenImageIO not to premultiply PNG and
+    // TIFF colours by alpha, which an OpenGL texture does not).
+    const OiioModule& oiio = oiio_module(who + ": \"" + name + "\"");
+    ImageFile file_pixels;
+    const ImageReadResult read = oiio.read_image(name, ReadAs::Native, [&](const ImageFile& spec) {
+        if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0)
+            throw input_error(who, ": \"", name, "\": the image is ", spec.width, "x", spec.height,
+                              " with ", spec.channels, " channels, expected a non-empty image");
+        if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide)
+            throw input_error(who, ": \"", name, "\": the image is ", spec.width, "x", spec.height,
+                              ", expected at most ", kMaxTextureSide, " texels a side");
+    }, file_pixels);
+    if (read.status == ImageReadResult::OpenFailed)
         throw input_error(who, ": \"", name, "\": cannot read the image (",
-                          why.empty() ? "unknown format" : why, "), ", expected);
-    }
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-        throw input_error(who, ": \"", name, "\": the image is ", spec.width, "x", spec.height,
-                          " with ", spec.nchannels, " channels, expected a non-empty image");
-    if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide)
-        throw input_error(who, ": \"", name, "\": the image is ", spec.width, "x", spec.height,
-                          ", expected at most ", kMaxTextureSide, " texels a side");
-    const int w = spec.width, h = spec.height, nc = spec.nchannels;
+                          read.error.empty() ? "unknown format" : read.error, "), ", expected);
+    if (read.status == ImageReadResult::ReadFailed)
+        throw input_error(who, ": \"", name, "\": cannot read the image: ", read.error);
+    const int w = file_pixels.width, h = file_pixels.height, nc = file_pixels.channels;
     const size_t pixels = static_cast<size_t>(w) * h;
     // 8-bit images convert as OpenGL's unsigned normalised bytes, value / 255 in float.
-    const bool bytes = spec.format == OIIO::TypeDesc::UINT8;
-    std::vector<float> source(pixels * nc);
-    bool ok;
+    const bool bytes = file_pixels.eight_bit;
+    std::vector<float> source = std::move(file_pixels.floats);
     if (bytes) {
-        std::vector<uint8_t> raw(pixels * nc);
-        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, raw.data());
-        for (size_t i = 0; i < raw.size(); ++i)
-            source[i] = static_cast<float>(raw[i]) / 255.0f;
-    } else {
-        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, source.data());
+        source.resize(pixels * nc);
+        for (size_t i = 0; i < source.size(); ++i)
+            source[i] = static_cast<float>(file_pixels.bytes[i]) / 255.0f;
     }
-    if (!ok)
-        throw input_error(who, ": \"", name, "\": cannot read the image: ", in->geterror());
 
     TextureImage t;
     t.width = w;

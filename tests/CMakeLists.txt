@@ -8,7 +8,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(clshade_test_support STATIC test_support.cpp)
-target_link_libraries(clshade_test_support PUBLIC clshade_core GTest::gtest clshade_warnings)
+# The tests write and read their own image files with OpenImageIO (the clshade library
+# reaches it through its module only).
+target_link_libraries(clshade_test_support PUBLIC clshade_core GTest::gtest OpenImageIO::OpenImageIO clshade_warnings)
 target_compile_definitions(clshade_test_support PUBLIC
   CLSHADE_BINARY="$<TARGET_FILE:clshade>"
   CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,0 +1,44 @@
+// Encoding rendered images as PNG and OpenEXR files without OpenImageIO: PNG through
+// libdeflate, EXR through OpenEXR. Both are standard files that OpenImageIO, oiiotool,
+// browsers and OpenEXR tools read.
+//
+// Two settings (--compression, host/main.cpp; the job file's "compression", host/batch.h):
+//   fast  (default) PNG: the Up filter on every row and libdeflate level 1. EXR: no
+//         compression (16 bytes a pixel). Built for time: a 1080p PNG in about 25 ms on
+//         one core, a 1080p float EXR in about 30 ms (what the copy to the file costs).
+//   small PNG: the Up filter and libdeflate level 12 (its slowest, smallest). EXR: ZIP
+//         (16 rows a block, zlib's level 4, OpenEXR's default), on one OpenEXR thread a
+//         core. Several times slower; see the README for sizes and times.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "host/image.h"
+
+namespace clshade {
+
+enum class Compression { Fast, Small };
+
+// "fast" or "small"; anything else throws InputError naming `who` (the option or field).
+Compression parse_compression(const std::string& text, const std::string& who);
+const char* compression_name(Compression c);
+
+// A file's bytes, encoded in memory.
+struct EncodedFile {
+    std::unique_ptr<uint8_t[]> data;
+    size_t size = 0;
+};
+
+// PNG: 8-bit RGBA, straight alpha, the values as stored (a float image is quantised as
+// the RGBA8 path does: round(clamp(c, 0, 1) * 255), NaN as 0).
+EncodedFile encode_png(const Image& image, Compression c);
+// OpenEXR: 32-bit float R, G, B, A scanlines (an RGBA8 image as value / 255).
+EncodedFile encode_exr(const Image& image, Compression c);
+
+// Writes `bytes` to `file` (created or replaced); throws InputError naming `name`.
+void write_file_bytes(const EncodedFile& bytes, const std::filesystem::path& file, const std::string& name);
+
+} // namespace clshade

@@ -1,0 +1,154 @@
+// The clshade executable's start-up and output stages: --stats names the time of every
+// stage; the kernel-cache label tells a compile from PoCL's cache hit; both --compression
+// settings write standard files with the same pixels; the executable does not link
+// OpenImageIO (it loads its module only for what needs it).
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "host/image.h"
+#include "host/mesh.h"
+#include "tests/test_support.h"
+
+namespace clshade {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kScene = R"({
+  "image": {"width": 64, "height": 48, "background": [0.1, 0.2, 0.3, 1]},
+  "camera": {"eye": [0, 0, 3], "target": [0, 0, 0], "up": [0, 1, 0], "fovy_deg": 45, "near": 0.1, "far": 100},
+  "lights": [{"position": [2, 2, 2, 1], "ambient": [0.1, 0.1, 0.1, 1]}],
+  "materials": [{"Kd": [0.8, 0.5, 0.3, 0], "Ks": [0.5, 0.5, 0.5, 0], "shininess": 32}],
+  "objects": [{"mesh": "sphere.obj"}]
+})";
+
+fs::path work_folder()
+{
+    const fs::path work = test::temp_dir() / "work";
+    fs::create_directories(work);
+    write_obj(make_uv_sphere(16, 32), work / "sphere.obj");
+    test::write_file(work / "scene.json", kScene);
+    return work;
+}
+
+// `clshade ARGS` in `work` with environment assignments `env`; stdout and stderr together.
+int clshade(const fs::path& work, const std::string& args, std::string* output = nullptr,
+            const std::string& env = "")
+{
+    return test::run_command("cd '" + work.string() + "' && " + env + " '" + test::clshade_binary() + "' " + args,
+                             output);
+}
+
+nlohmann::json read_json(const fs::path& file)
+{
+    std::ifstream in(file);
+    return nlohmann::json::parse(in);
+}
+
+TEST(CliStages, StatsGiveEveryStageOfARender)
+{
+    const fs::path work = work_folder();
+    std::string out;
+    ASSERT_EQ(clshade(work, "render scene.json -o out.png --stats stats.json", &out), 0) << out;
+    const nlohmann::json s = read_json(work / "stats.json");
+    ASSERT_TRUE(s.contains("stages") && s["stages"].is_object()) << s.dump();
+    for (const char* stage : {"start_to_main", "scene", "opencl_setup", "textures", "meshes", "rasterization",
+                              "kernel_program", "shading", "encoding", "writing"}) {
+        ASSERT_TRUE(s["stages"].contains(stage)) << stage;
+        ASSERT_TRUE(s["stages"][stage].is_number()) << stage;
+        const double ms = s["stages"][stage].get<double>();
+        EXPECT_TRUE(std::isfinite(ms)) << stage;
+        EXPECT_GE(ms, 0.0) << stage;
+    }
+    EXPECT_EQ(s["compression"], "fast");
+    const std::string cache = s["kernel_cache"].get<std::string>();
+    EXPECT_TRUE(cache == "compiled" || cache == "driver_cache" || cache == "built") << cache;
+}
+
+TEST(CliStages, ShadeStatsGiveTheGBufferFile)
+{
+    const fs::path work = work_folder();
+    std::string out;
+    ASSERT_EQ(clshade(work, "render scene.json -o a.png --gbuffer-out gb.exr", &out), 0) << out;
+    ASSERT_EQ(clshade(work, "shade gb.exr scene.json -o b.png --stats stats.json", &out), 0) << out;
+    const nlohmann::json s = read_json(work / "stats.json");
+    for (const char* stage : {"start_to_main", "scene", "gbuffer_file", "opencl_setup", "kernel_program", "shading",
+                              "encoding", "writing"}) {
+        ASSERT_TRUE(s["stages"].contains(stage) && s["stages"][stage].is_number()) << stage;
+        EXPECT_GE(s["stages"][stage].get<double>(), 0.0) << stage;
+    }
+}
+
+// A fresh PoCL cache folder: the first render compiles (the folder gains an entry), the
+// second finds the program there; the summary line says which.
+TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
+{
+    const fs::path work = work_folder();
+    std::string platforms;
+    test::run_command("'" + std::string(test::clshade_binary()) + "' info", &platforms);
+    if (platforms.find("Portable Computing Language") == std::string::npos)
+        GTEST_SKIP() << "the cache probe knows PoCL only";
+    const fs::path cache = work.parent_path() / "pocl-cache";
+    fs::create_directories(cache);
+    const std::string env = "POCL_CACHE_DIR='" + cache.string() + "' POCL_KERNEL_CACHE=1";
+    std::string first, second;
+    ASSERT_EQ(clshade(work, "render scene.json -o a.png --stats a.json", &first, env), 0) << first;
+    ASSERT_EQ(clshade(work, "render scene.json -o b.png --stats b.json", &second, env), 0) << second;
+    EXPECT_EQ(read_json(work / "a.json")["kernel_cache"], "compiled");
+    EXPECT_EQ(read_json(work / "b.json")["kernel_cache"], "driver_cache");
+    EXPECT_NE(first.find("cold: compiled in this run"), std::string::npos) << first;
+    EXPECT_NE(second.find("PoCL's kernel cache"), std::string::npos) << second;
+}
+
+// fast and small write the same pixels (read back through OpenImageIO, an independent
+// decoder); small's PNG is not larger.
+TEST(CliStages, BothCompressionsWriteTheSamePixels)
+{
+    const fs::path work = work_folder();
+    std::string out;
+    for (const char* c : {"fast", "small"})
+        for (const char* ext : {"png", "exr"})
+            ASSERT_EQ(clshade(work, std::string("render scene.json --compression ") + c + " -o " + c + "." + ext, &out),
+                      0)
+                << out;
+    for (const char* ext : {".png", ".exr"}) {
+        const Image a = read_image_float(work / (std::string("fast") + ext));
+        const Image b = read_image_float(work / (std::string("small") + ext));
+        ASSERT_EQ(a.width, 64);
+        ASSERT_EQ(a.height, 48);
+        ASSERT_EQ(b.width, 64);
+        ASSERT_EQ(b.height, 48);
+        EXPECT_EQ(a.r, b.r) << ext;
+        EXPECT_EQ(a.g, b.g) << ext;
+        EXPECT_EQ(a.b, b.b) << ext;
+        EXPECT_EQ(a.a, b.a) << ext;
+    }
+    EXPECT_LE(fs::file_size(work / "small.png"), fs::file_size(work / "fast.png"));
+    EXPECT_LT(fs::file_size(work / "small.exr"), fs::file_size(work / "fast.exr"));
+    // Uncompressed EXR: 16 bytes a pixel plus the header and the line offsets.
+    EXPECT_GE(fs::file_size(work / "fast.exr"), 64u * 48 * 16);
+}
+
+TEST(CliStages, UnknownCompressionIsABadInput)
+{
+    const fs::path work = work_folder();
+    std::string out;
+    EXPECT_EQ(clshade(work, "render scene.json --compression tiny -o out.png", &out), 2);
+    EXPECT_NE(out.find("--compression: got \"tiny\", expected fast or small"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(work / "out.png"));
+}
+
+TEST(CliStages, TheExecutableDoesNotLinkOpenImageIO)
+{
+    std::string libraries;
+    ASSERT_EQ(test::run_command("ldd '" + std::string(test::clshade_binary()) + "'", &libraries), 0);
+    EXPECT_EQ(libraries.find("libOpenImageIO"), std::string::npos) << libraries;
+    EXPECT_NE(libraries.find("libOpenCL"), std::string::npos) << libraries;
+}
+
+} // namespace
+} // namespace clshade
