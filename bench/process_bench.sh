@@ -74,7 +74,8 @@ fi
 stage() {
   for f in "$1".stats.*.json; do
     tr -d '\n ' <"$f" | sed -n "s/.*\"stages\":{[^}]*\"$2\":\([-0-9.e+]*\).*/\1/p"
-  done | median
+    echo
+  done | grep . | median
 }
 
 help_ms=$(median <help.ms)
