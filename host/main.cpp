@@ -14,6 +14,8 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <future>
+#include <map>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -24,6 +26,7 @@
 #include "host/driver_cache.h"
 #include "host/image.h"
 #include "host/image_encode.h"
+#include "host/mesh.h"
 #include "host/process_clock.h"
 #include "host/renderer.h"
 
@@ -268,13 +271,35 @@ int run_render(const std::string& scene_file, const std::string& size, const std
     request.gbuffer_out = gbuffer_out;
     check_memory(scene.image.width, scene.image.height, request, !gbuffer_out.empty(),
                  size.empty() ? scene_file + ": image" : "--size " + size);
+    // The meshes load on a thread of their own while the OpenCL device opens (PoCL's
+    // loading of LLVM is most of that). A device error is reported as before; a mesh that
+    // fails to load here is left to render(), which loads it again and reports its error
+    // in the order of before (textures first).
+    std::future<std::pair<std::map<std::filesystem::path, Mesh>, double>> meshes =
+        std::async(std::launch::async, [&scene, max = request.max_memory] {
+            const auto start = Clock::now();
+            std::map<std::filesystem::path, Mesh> loaded;
+            for (const Object& object : scene.objects)
+                if (!loaded.count(object.mesh))
+                    loaded.emplace(object.mesh, load_mesh(object.mesh, max));
+            return std::make_pair(std::move(loaded), ms_since(start));
+        });
     t = Clock::now();
-    Renderer renderer(o.device);
+    Renderer renderer(o.device); // on a throw, the future's destructor waits for the loads
     const double setup_ms = ms_since(t);
     renderer.set_max_memory(request.max_memory);
+    double mesh_ms = 0;
+    try {
+        auto [loaded, ms] = meshes.get();
+        for (auto& [file, mesh] : loaded)
+            renderer.adopt_mesh(file, std::move(mesh));
+        mesh_ms = ms;
+    } catch (...) {
+    }
     RenderReport report;
     CompareImages compare;
     Image image = renderer.render(scene, request, report, comparing ? &compare : nullptr);
+    report.meshes_ms += mesh_ms; // loading (beside opencl_setup) and placing
     ImageWriteTimes written;
     if (comparing)
         write_images({{&image, output}, {&compare.vertex, vertex_output}, {&compare.diff, diff_output}},

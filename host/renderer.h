@@ -80,6 +80,8 @@ public:
 
     // The mesh of a file, loaded once and kept for later renders.
     const Mesh& mesh(const std::filesystem::path& file);
+    // Keeps a mesh loaded elsewhere (e.g. while this renderer's device opened) as `file`'s.
+    void adopt_mesh(const std::filesystem::path& file, Mesh mesh) { meshes_.emplace(file, std::move(mesh)); }
 
     // Places the scene's objects in its shading space and resolves the camera.
     Geometry geometry(const Scene& scene);
