@@ -81,7 +81,8 @@ const uint8_t* row_bytes(const Image& image, int y, std::vector<uint8_t>& scratc
 // uninitialised (only the pages written are touched).
 class MemoryStream : public Imf::OStream {
 public:
-    explicit MemoryStream(size_t capacity) : Imf::OStream("memory"), data_(new uint8_t[capacity]), capacity_(capacity) {}
+    explicit MemoryStream(size_t capacity) : Imf::OStream("memory"), data_(new uint8_t[capacity]), capacity_(capacity)
+    {}
     void write(const char c[], int n) override
     {
         const size_t end = position_ + static_cast<size_t>(n);
@@ -166,8 +167,8 @@ EncodedFile encode_png(const Image& image, Compression c)
     std::memcpy(p + 12, "IHDR", 4);
     put_u32(p + 16, static_cast<uint32_t>(w));
     put_u32(p + 20, static_cast<uint32_t>(h));
-    p[24] = 8; // bit depth
-    p[25] = 6; // colour type RGBA
+    p[24] = 8;                       // bit depth
+    p[25] = 6;                       // colour type RGBA
     p[26] = 0, p[27] = 0, p[28] = 0; // deflate, adaptive filtering, no interlace
     put_u32(p + 29, libdeflate_crc32(0, p + 12, 17));
     put_u32(p + 33, static_cast<uint32_t>(n));

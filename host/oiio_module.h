@@ -8,8 +8,9 @@
 // files go through this interface. Rendered images are written without it
 // (host/image_encode.h).
 //
-// The module is looked for in this order: $CLSHADE_OIIO_MODULE (a file), the folder of
-// the running executable (/proc/self/exe), and the build folder it was built in.
+// The module is $CLSHADE_OIIO_MODULE (a file) when that is set; else it is looked for in
+// the folder of the running executable (/proc/self/exe), then in the build folder it was
+// built in.
 #pragma once
 
 #include <cstdint>

@@ -18,12 +18,13 @@ namespace {
 
 constexpr const char* kModuleName = "libclshade_oiio.so";
 
-// The candidates in order: $CLSHADE_OIIO_MODULE, beside the executable, the build folder.
+// The candidates in order: $CLSHADE_OIIO_MODULE alone when set, else beside the
+// executable, then the build folder.
 std::vector<std::string> candidates()
 {
     std::vector<std::string> out;
     if (const char* env = std::getenv("CLSHADE_OIIO_MODULE"); env && *env)
-        out.emplace_back(env);
+        return {env};
     std::error_code ec;
     const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
     if (!ec)
@@ -65,8 +66,8 @@ Loaded load()
         result.module = module; // kept loaded for the process's life
         return result;
     }
-    result.error = "cannot load " + std::string(kModuleName) + ", clshade's OpenImageIO module; tried " +
-                   tried + " (reinstall clshade or set CLSHADE_OIIO_MODULE)";
+    result.error = "cannot load " + std::string(kModuleName) + ", clshade's OpenImageIO module; tried " + tried +
+                   " (reinstall clshade or set CLSHADE_OIIO_MODULE)";
     return result;
 }
 

@@ -5,10 +5,9 @@
 #include <functional>
 #include <unordered_map>
 
-
 #include "host/errors.h"
-#include "host/oiio_module.h"
 #include "host/gbuffer.h"
+#include "host/oiio_module.h"
 #include "host/opencl_runtime.h"
 
 namespace clshade {

@@ -1,7 +1,7 @@
 // The clshade executable's start-up and output stages: --stats names the time of every
 // stage; the kernel-cache label tells a compile from PoCL's cache hit; both --compression
 // settings write standard files with the same pixels; the executable does not link
-// OpenImageIO (it loads its module only for what needs it).
+// OpenImageIO (it loads its module only for what needs it, and runs without it).
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -36,8 +36,7 @@ fs::path work_folder()
 }
 
 // `clshade ARGS` in `work` with environment assignments `env`; stdout and stderr together.
-int clshade(const fs::path& work, const std::string& args, std::string* output = nullptr,
-            const std::string& env = "")
+int clshade(const fs::path& work, const std::string& args, std::string* output = nullptr, const std::string& env = "")
 {
     return test::run_command("cd '" + work.string() + "' && " + env + " '" + test::clshade_binary() + "' " + args,
                              output);
@@ -140,6 +139,22 @@ TEST(CliStages, UnknownCompressionIsABadInput)
     EXPECT_EQ(clshade(work, "render scene.json --compression tiny -o out.png", &out), 2);
     EXPECT_NE(out.find("--compression: got \"tiny\", expected fast or small"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(work / "out.png"));
+}
+
+// Without its OpenImageIO module clshade still renders what needs no image file, and a
+// texture gives one line naming the texture and the module.
+TEST(CliStages, WithoutTheModuleOnlyTexturesFail)
+{
+    const fs::path work = work_folder();
+    const std::string missing = "CLSHADE_OIIO_MODULE='" + (work / "absent.so").string() + "'";
+    std::string out;
+    EXPECT_EQ(clshade(work, "render scene.json -o plain.png", &out, missing), 0) << out;
+    EXPECT_TRUE(fs::exists(work / "plain.png"));
+    const fs::path textured = test::source_dir() / "meshes" / "spot_textured.json";
+    EXPECT_EQ(clshade(work, "render '" + textured.string() + "' --size 32x24 -o tex.png", &out, missing), 2);
+    EXPECT_NE(out.find("cannot load libclshade_oiio.so"), std::string::npos) << out;
+    EXPECT_NE(out.find("spot_texture.png"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(work / "tex.png"));
 }
 
 TEST(CliStages, TheExecutableDoesNotLinkOpenImageIO)
