@@ -9,12 +9,20 @@
 # the tests, benchmarks, tools and fuzzers link. The model layer compiles against a folder
 # of guard headers that shadows <CL/...>, and every engine header refuses the model
 # layer, so an OpenCL include there fails the build (the LayerGuard tests prove it).
+#
+# What needs OpenImageIO (texture files, images read back, G-buffer EXR files) is the
+# module clshade_oiio, which the model library loads with dlopen() on first use
+# (host/image/oiio_module.h): linking OpenImageIO costs every process ~0.3 s of library
+# loading before main().
 
 add_library(clshade_model STATIC
+  common/process_clock.cpp
   gbuffer/exr_header.cpp
   gbuffer/gbuffer.cpp
   image/image.cpp
   image/image_diff.cpp
+  image/image_encode.cpp
+  image/oiio_module_loader.cpp
   mesh/mesh.cpp
   mesh/mesh_header.cpp
   model/kernel_variant.cpp
@@ -31,11 +39,26 @@ target_include_directories(clshade_model BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_D
 target_compile_definitions(clshade_model PUBLIC GLM_FORCE_XYZW_ONLY PRIVATE CLSHADE_MODEL_LAYER)
 target_link_libraries(clshade_model
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenMeshCore OpenImageIO::OpenImageIO clshade_warnings)
+  PRIVATE OpenMeshCore OpenEXR::OpenEXR PkgConfig::libdeflate ${CMAKE_DL_LIBS} clshade_warnings)
+
+# The OpenImageIO module, built next to the clshade executable, where the loader looks
+# first; the loader also knows this build path, for the tests and benchmarks in other
+# folders.
+add_library(clshade_oiio MODULE image/oiio_module.cpp gbuffer/exr_header.cpp gbuffer/gbuffer.cpp)
+target_include_directories(clshade_oiio PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(clshade_oiio PRIVATE OpenImageIO::OpenImageIO glm::glm clshade_warnings)
+target_compile_definitions(clshade_oiio PRIVATE GLM_FORCE_XYZW_ONLY)
+set_target_properties(clshade_oiio PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden
+                                              VISIBILITY_INLINES_HIDDEN ON
+                                              LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_source_files_properties(image/oiio_module_loader.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CLSHADE_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:clshade_oiio>\"")
+add_dependencies(clshade_model clshade_oiio)
 
 add_library(clshade_engine STATIC
   batch/batch.cpp
   batch/progress.cpp
+  opencl/driver_cache.cpp
   opencl/kernel_sources.cpp
   opencl/opencl_runtime.cpp
   opencl/shade_pixels_launch.cpp
@@ -52,7 +75,7 @@ add_library(clshade_testing STATIC
   testing/image_compare.cpp
   testing/shapes.cpp
   testing/stress.cpp)
-target_link_libraries(clshade_testing PUBLIC clshade_engine PRIVATE OpenImageIO::OpenImageIO clshade_warnings)
+target_link_libraries(clshade_testing PUBLIC clshade_engine PRIVATE clshade_warnings)
 
 add_executable(clshade cli/main.cpp)
 target_link_libraries(clshade PRIVATE clshade_engine CLI11::CLI11 clshade_warnings)

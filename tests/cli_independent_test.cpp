@@ -431,7 +431,7 @@ TEST(IndependentModel, NonUniformScaleWithRotationShadesWithTheInverseTransposeN
     EXPECT_LE(worst_angle, 1e-3) << "radians between the G-buffer normal and the ellipsoid's";
 }
 
-// Every shortcut the host may build the kernel with (host/shading.cpp variant_options,
+// Every shortcut the host may build the kernel with (host/model/kernel_variant.cpp choose_variant,
 // kernels/shade_pixels.cl), each on a scene where the term it skips is present but small
 // or next to the case the shortcut is for. Each scene goes through both the float (EXR)
 // and the RGBA8 (PNG) kernels, which take different shortcuts (CLS_SCALE_255,

@@ -1,6 +1,6 @@
 // A second implementation of the lighting model, for tests that need an expected value
 // that does not come from the code under test. Written from README's formula and rules
-// ("Scene file", "How it works"), not from kernels/shading_model.h or host/reference.h,
+// ("Scene file", "How it works"), not from kernels/shading_model.h or host/reference/reference.h,
 // which it must not include: a mistake shared by the kernels and the host reference
 // passes every comparison between those two, and fails against this one.
 //
