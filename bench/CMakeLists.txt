@@ -33,3 +33,7 @@ target_link_libraries(clshade-bench-vertex PRIVATE clshade_bench_support CLI11::
 add_custom_target(batch_bench
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_bench.sh $<TARGET_FILE:clshade>
   DEPENDS clshade USES_TERMINAL VERBATIM)
+
+# Mesh loading throughput: `clshade-bench-mesh [--runs N] FILE...` (best of N, MB/s).
+add_executable(clshade-bench-mesh mesh_bench.cpp)
+target_link_libraries(clshade-bench-mesh PRIVATE clshade_core clshade_warnings)

@@ -10,6 +10,11 @@ add_library(clshade_core STATIC
   kernel_sources.cpp
   mesh.cpp
   mesh_header.cpp
+  mesh_obj.cpp
+  mesh_off.cpp
+  mesh_ply.cpp
+  mesh_raw.cpp
+  mesh_stl.cpp
   opencl_runtime.cpp
   progress.cpp
   rasterizer.cpp
@@ -24,7 +29,7 @@ add_library(clshade_core STATIC
 target_include_directories(clshade_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(clshade_core
   PUBLIC OpenCL::OpenCL glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE clshade_kernels OpenMeshCore OpenImageIO::OpenImageIO clshade_warnings)
+  PRIVATE clshade_kernels OpenImageIO::OpenImageIO clshade_warnings)
 target_compile_definitions(clshade_core PUBLIC GLM_FORCE_XYZW_ONLY)
 
 add_executable(clshade main.cpp)

@@ -285,46 +285,6 @@ MeshFileClaim inspect_mesh_header(const std::filesystem::path& file)
     return claim;
 }
 
-void check_off_reads(const std::filesystem::path& path)
-{
-    const std::string file = path.string();
-    std::error_code ec;
-    const uint64_t file_bytes = std::filesystem::file_size(path, ec);
-    std::ifstream in(path, std::ios::binary);
-    if (ec || !in)
-        throw input_error(file, ": cannot read mesh file");
-    const OffHeader header = read_off_header(in);
-    if (!header.off || header.binary)
-        return; // binary OFF is walked face by face by inspect_mesh_header
-    unsigned vertices = 0, faces = 0;
-    read_off_counts(in, file, vertices, faces);
-    std::string rest;
-    for (unsigned int v = 0; v < vertices && !in.eof(); ++v) {
-        float x = 0;
-        for (int k = 0; k < (header.normals ? 6 : 3); ++k)
-            in >> x;
-        if (in.fail())
-            malformed_off(file,
-                          "vertex " + std::to_string(v) + ": expected " + (header.normals ? "6" : "3") + " numbers");
-        std::getline(in, rest); // colour and texture coordinate, parsed from the line
-    }
-    for (unsigned int f = 0; f < faces; ++f) {
-        unsigned int k = 0, index = 0;
-        in >> k;
-        if (in.fail())
-            malformed_off(file, "face " + std::to_string(f) + ": expected a vertex count");
-        if (k > bytes_after(in, file_bytes) / 2 + 1)
-            malformed_off(file, "face " + std::to_string(f) + " claims " + std::to_string(k) +
-                                    " vertices, more than the rest of the file holds");
-        for (unsigned int j = 0; j < k; ++j)
-            in >> index;
-        if (in.fail())
-            malformed_off(file, "face " + std::to_string(f) + ": expected " + std::to_string(k) + " vertex indices");
-        if (header.colours)
-            std::getline(in, rest);
-    }
-}
-
 void check_mesh_size(const std::filesystem::path& file, size_t max_bytes)
 {
     const MeshFileClaim claim = inspect_mesh_header(file);

@@ -38,11 +38,4 @@ MeshFileClaim inspect_mesh_header(const std::filesystem::path& file);
 // inspect_mesh_header, then throws InputError when the estimate exceeds max_bytes.
 void check_mesh_size(const std::filesystem::path& file, size_t max_bytes);
 
-// An ASCII OFF file read as OpenMesh's reader reads it (operator>> into unsigned and
-// float, in its order): throws InputError where one of those reads fails, since OpenMesh
-// would go on with stale values (a count, or the vertex count as the next face's size)
-// and loop or allocate by them. Other files pass. load_mesh calls it after its own,
-// more precise, checks of the file's text.
-void check_off_reads(const std::filesystem::path& file);
-
 } // namespace clshade

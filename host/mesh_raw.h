@@ -1,0 +1,44 @@
+// A mesh as a reader finds it in a file, in the file's numbering, and the one step that
+// turns it into clshade's Mesh (host/mesh.h): polygons triangulated as a fan, vertices
+// split where their corners carry different texture coordinates, normals from the file
+// normalised or area-weighted.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "host/mesh.h"
+
+namespace clshade {
+
+struct RawMesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals; // one per position when has_normals (zero: none given)
+    std::vector<glm::vec2> uvs;     // one per position when the file gives vertex UVs
+    // Polygons, one after another: the position index of each corner, and where each
+    // polygon ends in `corners`.
+    std::vector<uint32_t> corners;
+    std::vector<uint32_t> polygon_ends;
+    // One per corner when the file gives texture coordinates per corner (OBJ vt, PLY
+    // face texcoord); they win over `uvs`. A corner without one has (0, 0).
+    std::vector<glm::vec2> corner_uvs;
+    bool has_normals = false;
+    bool has_uvs = false;
+    // What becomes of a polygon that names a vertex twice: OBJ drops the repeats (and
+    // keeps the polygon when three vertices remain); the other formats drop the polygon.
+    bool drop_repeating_polygons = true;
+
+    void end_polygon() { polygon_ends.push_back(static_cast<uint32_t>(corners.size())); }
+};
+
+// Builds the Mesh from `raw` (indices already checked against raw.positions). A polygon
+// that repeats a vertex is dropped, or loses the repeating corners and is dropped when
+// fewer than three remain (raw.drop_repeating_polygons); positions no polygon uses are dropped; output vertices are numbered
+// in the order the polygons first use them. Throws InputError naming `file` when no
+// polygon remains.
+Mesh build_mesh(RawMesh& raw, const std::string& file);
+
+} // namespace clshade
