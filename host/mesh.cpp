@@ -10,6 +10,11 @@
 #include <string_view>
 #include <unordered_map>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "host/errors.h"
 #include "host/mesh_header.h"
 #include "host/mesh_readers.h"
@@ -31,29 +36,54 @@ std::string lower(std::string s)
     return s;
 }
 
-// The whole file in one read.
-std::string read_whole_file(const std::filesystem::path& file)
-{
-    std::FILE* in = std::fopen(file.c_str(), "rb");
-    if (in == nullptr)
-        throw input_error(file.string(), ": cannot read mesh file: ", std::strerror(errno));
-    std::string text;
-    std::error_code ec;
-    const uintmax_t size = std::filesystem::file_size(file, ec);
-    if (!ec)
-        text.resize(static_cast<size_t>(size));
-    size_t got = text.empty() ? 0 : std::fread(text.data(), 1, text.size(), in);
-    text.resize(got);
-    // A file that grew since its size was taken: the rest too.
-    char buffer[65536];
-    for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, in)) > 0;)
-        text.append(buffer, n);
-    const bool failed = std::ferror(in) != 0;
-    std::fclose(in);
-    if (failed)
-        throw input_error(file.string(), ": cannot read mesh file: read error");
-    return text;
-}
+// The bytes of a file: mapped read-only with its pages populated up front (no copy, no
+// fresh memory to fault in), or read whole where mapping fails.
+class FileBytes {
+public:
+    explicit FileBytes(const std::filesystem::path& file)
+    {
+        const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0)
+            throw input_error(file.string(), ": cannot read mesh file: ", std::strerror(errno));
+        struct stat st {};
+        if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+            void* map = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+            if (map != MAP_FAILED) {
+                map_ = map;
+                size_ = static_cast<size_t>(st.st_size);
+            }
+        }
+        if (map_ == nullptr) {
+            char buffer[65536];
+            ssize_t n;
+            while ((n = ::read(fd, buffer, sizeof buffer)) > 0)
+                copy_.append(buffer, static_cast<size_t>(n));
+            if (n < 0) {
+                const int error = errno;
+                ::close(fd);
+                throw input_error(file.string(), ": cannot read mesh file: ", std::strerror(error));
+            }
+        }
+        ::close(fd);
+    }
+    ~FileBytes()
+    {
+        if (map_ != nullptr)
+            ::munmap(map_, size_);
+    }
+    FileBytes(const FileBytes&) = delete;
+    FileBytes& operator=(const FileBytes&) = delete;
+
+    std::string_view view() const
+    {
+        return map_ != nullptr ? std::string_view(static_cast<const char*>(map_), size_) : std::string_view(copy_);
+    }
+
+private:
+    void* map_ = nullptr;
+    size_t size_ = 0;
+    std::string copy_;
+};
 
 } // namespace
 
@@ -112,7 +142,8 @@ Mesh load_mesh(const std::filesystem::path& file, size_t max_bytes)
         std::fclose(probe);
     }
     check_mesh_size(file, max_bytes); // before anything reads or reserves for the whole file
-    const std::string text = read_whole_file(file);
+    const FileBytes bytes(file);
+    const std::string_view text = bytes.view();
     const std::string ext = lower(file.extension().string());
     RawMesh raw = ext == ".obj"   ? read_obj(text, name)
                   : ext == ".ply" ? read_ply(text, name)

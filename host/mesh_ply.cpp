@@ -72,6 +72,40 @@ struct Element {
     std::vector<Property> properties;
 };
 
+// One binary value of `type` at p, byte-swapped when `swap`.
+double load(Type type, const char* p, bool swap)
+{
+    unsigned char b[8];
+    const int size = size_of(type);
+    std::memcpy(b, p, static_cast<size_t>(size));
+    if (swap)
+        std::reverse(b, b + size);
+    auto as = [&](auto v) {
+        std::memcpy(&v, b, sizeof v);
+        return static_cast<double>(v);
+    };
+    switch (type) {
+    case Type::I8: return as(int8_t());
+    case Type::U8: return as(uint8_t());
+    case Type::I16: return as(int16_t());
+    case Type::U16: return as(uint16_t());
+    case Type::I32: return as(int32_t());
+    case Type::U32: return as(uint32_t());
+    case Type::F32: return as(float());
+    default: return as(double());
+    }
+}
+
+template <typename T>
+T load_native(const char* p)
+{
+    T v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+bool is_integer(Type type) { return type != Type::F32 && type != Type::F64; }
+
 // The body, read one value at a time.
 class Body {
 public:
@@ -87,35 +121,18 @@ public:
                 throw input_error(where(), ": the file ends early, expected a value");
             return mesh_text::checked_coordinate(token, where);
         }
-        const int size = size_of(type);
+        const size_t size = static_cast<size_t>(size_of(type));
         if (at_ + size > text_.size())
             throw input_error(where(), ": the file ends early, expected a ", type_name);
-        unsigned char b[8];
-        std::memcpy(b, text_.data() + at_, size);
+        const double v = load(type, text_.data() + at_, swap_);
         at_ += size;
-        if (swap_)
-            std::reverse(b, b + size);
-        switch (type) {
-        case Type::I8: return static_cast<int8_t>(b[0]);
-        case Type::U8: return b[0];
-        case Type::I16: return load<int16_t>(b);
-        case Type::U16: return load<uint16_t>(b);
-        case Type::I32: return load<int32_t>(b);
-        case Type::U32: return load<uint32_t>(b);
-        case Type::F32: return load<float>(b);
-        default: return load<double>(b);
-        }
+        return v;
     }
+
+    size_t at() const { return at_; }
+    void seek(size_t at) { at_ = at; }
 
 private:
-    template <typename T>
-    static double load(const unsigned char* b)
-    {
-        T v;
-        std::memcpy(&v, b, sizeof v);
-        return static_cast<double>(v);
-    }
-
     std::string_view text_;
     size_t at_;
     bool ascii_, swap_;
@@ -253,6 +270,174 @@ RawMesh read_ply(std::string_view text, const std::string& name)
         }
         strip.clear();
     };
+    // One item of element e at the body's position: every property, checked.
+    auto read_item = [&](const Element& e, long long i, bool is_vertex) {
+        double attribute[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}; // x y z nx ny nz u v, by Role - 1
+        polygon.clear();
+        texcoord.clear();
+        for (const Property& p : e.properties) {
+            auto field = [&] { return name + ": " + e.name + " " + std::to_string(i) + ": " + p.name; };
+            if (p.count_type_name.empty()) {
+                const double v = in.next(p.type, p.type_name, field);
+                if (p.role == Role::Other)
+                    continue;
+                if (is_vertex && (p.role == Role::X || p.role == Role::Y || p.role == Role::Z) &&
+                    (!std::isfinite(v) || std::fabs(v) > FLT_MAX))
+                    throw input_error(field(), ": ", v, " is not finite, expected a finite number");
+                attribute[static_cast<int>(p.role) - 1] = v;
+                continue;
+            }
+            const double n = in.next(p.count_type, p.count_type_name, field);
+            const bool strip_list = p.role == Role::StripIndices;
+            // A strip list may be as long as the file allows; other lists are shorter
+            // than a million.
+            if (!(n >= 0 && n == std::floor(n) && (n < 1e6 || (strip_list && n < 4294967296.0))))
+                throw input_error(field(), ": list length ", n, ", expected a whole number >= 0");
+            const bool indices = p.role == Role::FaceIndices;
+            if (indices && n < 3)
+                throw input_error(field(), ": ", n, " vertices, expected 3 or more");
+            for (long long k = 0; k < static_cast<long long>(n); ++k) {
+                const double v = in.next(p.type, p.type_name, field);
+                if (indices) {
+                    if (!(v >= 0 && v < static_cast<double>(vertex_count) && v == std::floor(v)))
+                        throw input_error(field(), ": vertex index ", v, " is out of range, expected 0 to ",
+                                          vertex_count - 1, " (the file has ", vertex_count, " vertices)");
+                    polygon.push_back(static_cast<uint32_t>(v));
+                } else if (strip_list) {
+                    if (v == -1) {
+                        add_strip();
+                        continue;
+                    }
+                    if (!(v >= 0 && v < static_cast<double>(vertex_count) && v == std::floor(v)))
+                        throw input_error(field(), ": vertex index ", v,
+                                          " is out of range, expected -1 (a restart) or 0 to ", vertex_count - 1,
+                                          " (the file has ", vertex_count, " vertices)");
+                    strip.push_back(static_cast<long long>(v));
+                } else if (p.role == Role::FaceTexcoord) {
+                    texcoord.push_back(v);
+                }
+            }
+            if (strip_list)
+                add_strip();
+        }
+        if (is_vertex) {
+            raw.positions.emplace_back(static_cast<float>(attribute[0]), static_cast<float>(attribute[1]),
+                                       static_cast<float>(attribute[2]));
+            if (raw.has_normals)
+                raw.normals.emplace_back(static_cast<float>(attribute[3]), static_cast<float>(attribute[4]),
+                                         static_cast<float>(attribute[5]));
+            if (vertex_uvs)
+                raw.uvs.emplace_back(static_cast<float>(attribute[6]), static_cast<float>(attribute[7]));
+        }
+        if (!polygon.empty()) {
+            // Per-corner texture coordinates: (u, v) or (u, v, w) for each corner.
+            const size_t k = polygon.size();
+            const size_t stride = texcoord.size() == 2 * k ? 2 : texcoord.size() == 3 * k ? 3 : 0;
+            add_polygon(polygon.data(), k, stride ? texcoord.data() : nullptr, stride);
+        }
+    };
+    // The plainly valid items of a binary element, read without a dispatch on property
+    // names per value; returns how many it read from the body's position. It stops at
+    // the first item that it cannot take as is, which read_item then reads again (and
+    // refuses with its message, or takes).
+    const bool swap = !ascii && big == little_endian_host();
+    auto read_binary_fast = [&](const Element& e, bool is_vertex) -> long long {
+        long long i = 0;
+        size_t at = in.at();
+        const bool all_scalar = std::all_of(e.properties.begin(), e.properties.end(),
+                                            [](const Property& p) { return p.count_type_name.empty(); });
+        if (all_scalar && is_vertex) {
+            size_t stride = 0;
+            struct Field {
+                size_t offset;
+                Type type;
+                int slot; // in `attribute`
+            };
+            std::vector<Field> fields;
+            for (const Property& p : e.properties) {
+                if (p.role != Role::Other)
+                    fields.push_back({stride, p.type, static_cast<int>(p.role) - 1});
+                stride += static_cast<size_t>(size_of(p.type));
+            }
+            for (; i < e.count && at + stride <= text.size(); ++i, at += stride) {
+                double attribute[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+                bool finite = true;
+                for (const Field& f : fields) {
+                    const double v = f.type == Type::F32 && !swap ? load_native<float>(text.data() + at + f.offset)
+                                                                  : load(f.type, text.data() + at + f.offset, swap);
+                    attribute[f.slot] = v;
+                    if (f.slot < 3)
+                        finite = finite && std::fabs(v) <= FLT_MAX; // false for nan too
+                }
+                if (!finite)
+                    break;
+                raw.positions.emplace_back(static_cast<float>(attribute[0]), static_cast<float>(attribute[1]),
+                                           static_cast<float>(attribute[2]));
+                if (raw.has_normals)
+                    raw.normals.emplace_back(static_cast<float>(attribute[3]), static_cast<float>(attribute[4]),
+                                             static_cast<float>(attribute[5]));
+                if (vertex_uvs)
+                    raw.uvs.emplace_back(static_cast<float>(attribute[6]), static_cast<float>(attribute[7]));
+            }
+        } else if (e.properties.size() == 1 && e.properties[0].role == Role::FaceIndices) {
+            const Property& p = e.properties[0];
+            const size_t count_size = static_cast<size_t>(size_of(p.count_type));
+            const size_t index_size = static_cast<size_t>(size_of(p.type));
+            const bool whole = is_integer(p.type);
+            const double vertices = static_cast<double>(vertex_count);
+            const bool common = !swap && p.count_type == Type::U8 && (p.type == Type::I32 || p.type == Type::U32);
+            raw.corners.reserve(raw.corners.size() + std::min(3 * static_cast<size_t>(e.count), text.size() / 4));
+            for (; common && i < e.count && at + 1 <= text.size(); ++i) {
+                // uchar counts and 32-bit indices in the host's byte order, as most files have.
+                const size_t k = static_cast<unsigned char>(text[at]);
+                if (k < 3 || at + 1 + 4 * k > text.size())
+                    break;
+                const char* q = text.data() + at + 1;
+                const size_t mark = raw.corners.size();
+                bool valid = true;
+                for (size_t j = 0; j < k; ++j) {
+                    const int64_t v = p.type == Type::I32 ? int64_t(load_native<int32_t>(q + 4 * j))
+                                                          : int64_t(load_native<uint32_t>(q + 4 * j));
+                    valid = valid && v >= 0 && v < vertex_count;
+                    raw.corners.push_back(static_cast<uint32_t>(v));
+                }
+                if (!valid) {
+                    raw.corners.resize(mark);
+                    break;
+                }
+                if (corner_uvs)
+                    raw.corner_uvs.resize(raw.corners.size(), glm::vec2(0));
+                raw.end_polygon();
+                at += 1 + 4 * k;
+            }
+            for (; !common && i < e.count && at + count_size <= text.size(); ++i) {
+                const double n = load(p.count_type, text.data() + at, swap);
+                if (!(n >= 3 && n < 1e6 && n == std::floor(n)))
+                    break;
+                const size_t k = static_cast<size_t>(n);
+                if (at + count_size + k * index_size > text.size())
+                    break;
+                const char* q = text.data() + at + count_size;
+                const size_t mark = raw.corners.size();
+                bool valid = true;
+                for (size_t j = 0; j < k && valid; ++j) {
+                    const double v = load(p.type, q + j * index_size, swap);
+                    valid = v >= 0 && v < vertices && (whole || v == std::floor(v));
+                    raw.corners.push_back(static_cast<uint32_t>(valid ? v : 0));
+                }
+                if (!valid) {
+                    raw.corners.resize(mark);
+                    break;
+                }
+                if (corner_uvs)
+                    raw.corner_uvs.resize(raw.corners.size(), glm::vec2(0));
+                raw.end_polygon();
+                at += count_size + k * index_size;
+            }
+        }
+        in.seek(at);
+        return i;
+    };
     for (const Element& e : elements) {
         if (e.properties.empty())
             continue;
@@ -266,71 +451,11 @@ RawMesh read_ply(std::string_view text, const std::string& name)
             if (vertex_uvs)
                 raw.uvs.reserve(reserve);
         }
-        for (long long i = 0; i < e.count; ++i) {
-            double attribute[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}; // x y z nx ny nz u v, by Role - 1
-            polygon.clear();
-            texcoord.clear();
-            for (const Property& p : e.properties) {
-                auto field = [&] { return name + ": " + e.name + " " + std::to_string(i) + ": " + p.name; };
-                if (p.count_type_name.empty()) {
-                    const double v = in.next(p.type, p.type_name, field);
-                    if (p.role == Role::Other)
-                        continue;
-                    if (is_vertex && (p.role == Role::X || p.role == Role::Y || p.role == Role::Z) &&
-                        (!std::isfinite(v) || std::fabs(v) > FLT_MAX))
-                        throw input_error(field(), ": ", v, " is not finite, expected a finite number");
-                    attribute[static_cast<int>(p.role) - 1] = v;
-                    continue;
-                }
-                const double n = in.next(p.count_type, p.count_type_name, field);
-                const bool strip_list = p.role == Role::StripIndices;
-                // A strip list may be as long as the file allows; other lists are shorter
-                // than a million.
-                if (!(n >= 0 && n == std::floor(n) && (n < 1e6 || (strip_list && n < 4294967296.0))))
-                    throw input_error(field(), ": list length ", n, ", expected a whole number >= 0");
-                const bool indices = p.role == Role::FaceIndices;
-                if (indices && n < 3)
-                    throw input_error(field(), ": ", n, " vertices, expected 3 or more");
-                for (long long k = 0; k < static_cast<long long>(n); ++k) {
-                    const double v = in.next(p.type, p.type_name, field);
-                    if (indices) {
-                        if (!(v >= 0 && v < static_cast<double>(vertex_count) && v == std::floor(v)))
-                            throw input_error(field(), ": vertex index ", v, " is out of range, expected 0 to ",
-                                              vertex_count - 1, " (the file has ", vertex_count, " vertices)");
-                        polygon.push_back(static_cast<uint32_t>(v));
-                    } else if (strip_list) {
-                        if (v == -1) {
-                            add_strip();
-                            continue;
-                        }
-                        if (!(v >= 0 && v < static_cast<double>(vertex_count) && v == std::floor(v)))
-                            throw input_error(field(), ": vertex index ", v,
-                                              " is out of range, expected -1 (a restart) or 0 to ", vertex_count - 1,
-                                              " (the file has ", vertex_count, " vertices)");
-                        strip.push_back(static_cast<long long>(v));
-                    } else if (p.role == Role::FaceTexcoord) {
-                        texcoord.push_back(v);
-                    }
-                }
-                if (strip_list)
-                    add_strip();
-            }
-            if (is_vertex) {
-                raw.positions.emplace_back(static_cast<float>(attribute[0]), static_cast<float>(attribute[1]),
-                                           static_cast<float>(attribute[2]));
-                if (raw.has_normals)
-                    raw.normals.emplace_back(static_cast<float>(attribute[3]), static_cast<float>(attribute[4]),
-                                             static_cast<float>(attribute[5]));
-                if (vertex_uvs)
-                    raw.uvs.emplace_back(static_cast<float>(attribute[6]), static_cast<float>(attribute[7]));
-            }
-            if (!polygon.empty()) {
-                // Per-corner texture coordinates: (u, v) or (u, v, w) for each corner.
-                const size_t k = polygon.size();
-                const size_t stride = texcoord.size() == 2 * k ? 2 : texcoord.size() == 3 * k ? 3 : 0;
-                add_polygon(polygon.data(), k, stride ? texcoord.data() : nullptr, stride);
-            }
-        }
+        long long i = 0;
+        if (!ascii)
+            i = read_binary_fast(e, is_vertex);
+        for (; i < e.count; ++i)
+            read_item(e, i, is_vertex);
     }
     if (!has_position[0] || !has_position[1] || !has_position[2])
         throw input_error(name, ": the vertex element has no x, y and z properties, expected a position per vertex");

@@ -46,7 +46,7 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     mesh.has_uvs = raw.has_uvs;
 
     std::vector<uint32_t> first(n, kNone); // the first output vertex of each position
-    std::vector<uint32_t> stamp(n, kNone); // the last polygon that used each position
+    std::vector<uint32_t> stamp; // the last polygon that used each position (not for triangles)
     std::vector<uint32_t> source;          // the position of each output vertex
     // Output vertices of a position after its first, one per other texture coordinate.
     std::unordered_map<Corner, uint32_t, CornerHash> splits;
@@ -54,9 +54,20 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     mesh.normals.reserve(n);
     mesh.uvs.reserve(n);
     source.reserve(n);
-    mesh.indices.reserve(raw.corners.size() > 2 * raw.polygon_ends.size()
-                             ? 3 * (raw.corners.size() - 2 * raw.polygon_ends.size())
-                             : 0);
+    // At most k - 2 triangles a polygon of k corners: the indices' size, cut to fit below.
+    size_t most = 0;
+    for (size_t p = 0, begin = 0; p < raw.polygon_ends.size(); begin = raw.polygon_ends[p++])
+        most += raw.polygon_ends[p] - begin > 2 ? raw.polygon_ends[p] - begin - 2 : 0;
+    if (raw.polygon_ends.empty())
+        most = raw.triangles;
+    mesh.indices.resize(3 * most);
+    size_t triangles = 0;
+    auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+        uint32_t* out = mesh.indices.data() + 3 * triangles++;
+        out[0] = a;
+        out[1] = b;
+        out[2] = c;
+    };
     auto add = [&](uint32_t position, glm::vec2 uv) {
         const uint32_t out = static_cast<uint32_t>(mesh.positions.size());
         mesh.positions.push_back(raw.positions[position]);
@@ -67,16 +78,36 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     };
     std::vector<uint32_t> polygon; // output vertices of one polygon's corners
     uint32_t begin = 0;
-    for (size_t p = 0; p < raw.polygon_ends.size(); ++p) {
-        const uint32_t end = raw.polygon_ends[p];
+    const size_t polygons = raw.polygon_count();
+    for (size_t p = 0; p < polygons; ++p) {
+        const uint32_t end = raw.polygon_end(p);
+        if (end - begin == 3 && !corner_uvs) {
+            // A triangle, the common case: no repeats to look for beyond its three.
+            const uint32_t a = raw.corners[begin], b = raw.corners[begin + 1], c = raw.corners[begin + 2];
+            begin = end;
+            if (a == b || b == c || a == c)
+                continue; // fewer than three vertices, whatever the format's rule
+            uint32_t out[3];
+            const uint32_t v[3] = {a, b, c};
+            for (int k = 0; k < 3; ++k) {
+                out[k] = first[v[k]];
+                if (out[k] == kNone)
+                    out[k] = first[v[k]] = add(v[k], vertex_uvs ? raw.uvs[v[k]] : glm::vec2(0));
+            }
+            emit(out[0], out[1], out[2]);
+            continue;
+        }
         polygon.clear();
-        bool repeats = false;
+        if (stamp.empty())
+            stamp.assign(n, kNone);
+        size_t distinct = 0;
         for (uint32_t c = begin; c < end; ++c) {
             const uint32_t v = raw.corners[c];
-            repeats = repeats || stamp[v] == p;
+            distinct += stamp[v] != p;
             stamp[v] = static_cast<uint32_t>(p);
         }
-        if (repeats && raw.drop_repeating_polygons) {
+        const bool repeats = distinct < end - begin;
+        if ((repeats && raw.drop_repeating_polygons) || distinct < 3) {
             begin = end;
             continue;
         }
@@ -100,8 +131,9 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
         begin = end;
         // A fan from the first corner.
         for (size_t k = 1; k + 1 < polygon.size(); ++k)
-            mesh.indices.insert(mesh.indices.end(), {polygon[0], polygon[k], polygon[k + 1]});
+            emit(polygon[0], polygon[k], polygon[k + 1]);
     }
+    mesh.indices.resize(3 * triangles);
     if (mesh.indices.empty())
         throw input_error(file, ": the mesh has no faces, expected at least one polygon");
 
@@ -117,18 +149,23 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     if (missing) {
         // Area-weighted normals over the positions (the welded mesh), so that vertices
         // split at texture seams keep one shared normal and the seams stay invisible.
-        std::vector<glm::dvec3> sum(n, glm::dvec3(0));
+        // Without splits, output vertices and used positions correspond one to one, and
+        // the sums are kept per output vertex (numbered as the faces use them: fewer cache
+        // misses than the file's numbering).
+        const bool one_to_one = splits.empty();
+        auto slot = [&](uint32_t out) { return one_to_one ? out : source[out]; };
+        std::vector<glm::dvec3> sum(one_to_one ? mesh.positions.size() : n, glm::dvec3(0));
         for (size_t t = 0; t < mesh.indices.size(); t += 3) {
             const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
             const glm::dvec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
             const glm::dvec3 normal = glm::cross(pb - pa, pc - pa); // length = twice the area
-            sum[source[a]] += normal;
-            sum[source[b]] += normal;
-            sum[source[c]] += normal;
+            sum[slot(a)] += normal;
+            sum[slot(b)] += normal;
+            sum[slot(c)] += normal;
         }
         for (size_t i = 0; i < source.size(); ++i)
             if (!raw.has_normals || mesh.normals[i] == glm::vec3(0)) {
-                const glm::dvec3& s = sum[source[i]];
+                const glm::dvec3& s = sum[slot(static_cast<uint32_t>(i))];
                 const double len = glm::length(s);
                 mesh.normals[i] = len > 0 ? glm::vec3(s / len) : glm::vec3(0);
             }

@@ -19,9 +19,11 @@ struct RawMesh {
     std::vector<glm::vec3> normals; // one per position when has_normals (zero: none given)
     std::vector<glm::vec2> uvs;     // one per position when the file gives vertex UVs
     // Polygons, one after another: the position index of each corner, and where each
-    // polygon ends in `corners`.
+    // polygon ends in `corners`. polygon_ends stays empty while every polygon is a
+    // triangle (the common case, which needs no list); `triangles` counts them then.
     std::vector<uint32_t> corners;
     std::vector<uint32_t> polygon_ends;
+    size_t triangles = 0;
     // One per corner when the file gives texture coordinates per corner (OBJ vt, PLY
     // face texcoord); they win over `uvs`. A corner without one has (0, 0).
     std::vector<glm::vec2> corner_uvs;
@@ -31,7 +33,24 @@ struct RawMesh {
     // keeps the polygon when three vertices remain); the other formats drop the polygon.
     bool drop_repeating_polygons = true;
 
-    void end_polygon() { polygon_ends.push_back(static_cast<uint32_t>(corners.size())); }
+    // Ends the polygon whose corners were pushed since the last one ended.
+    void end_polygon()
+    {
+        const size_t end = corners.size();
+        if (polygon_ends.empty() && end == 3 * (triangles + 1)) {
+            ++triangles;
+            return;
+        }
+        if (polygon_ends.empty())
+            for (size_t t = 1; t <= triangles; ++t)
+                polygon_ends.push_back(static_cast<uint32_t>(3 * t));
+        polygon_ends.push_back(static_cast<uint32_t>(end));
+    }
+    size_t polygon_count() const { return polygon_ends.empty() ? triangles : polygon_ends.size(); }
+    uint32_t polygon_end(size_t p) const
+    {
+        return polygon_ends.empty() ? static_cast<uint32_t>(3 * (p + 1)) : polygon_ends[p];
+    }
 };
 
 // Builds the Mesh from `raw` (indices already checked against raw.positions). A polygon

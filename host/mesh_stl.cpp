@@ -13,8 +13,8 @@
 namespace clshade {
 namespace {
 
-// Welds positions: an open-addressing hash table from coordinates to their index in
-// raw.positions (+0 and -0 are one value).
+// Welds positions: an open-addressing hash table from coordinates (their bits, +0 and -0
+// as one) to their index in raw.positions.
 class Welder {
 public:
     Welder(RawMesh& raw, size_t expected) : raw_(raw)
@@ -22,75 +22,88 @@ public:
         size_t size = 64;
         while (size < 2 * expected)
             size *= 2;
-        slots_.assign(size, kEmpty);
+        slots_.assign(size, Slot{0, 0, 0, kEmpty});
         raw_.positions.reserve(expected);
     }
 
-    uint32_t index(glm::vec3 p)
+    uint32_t index(const float* p)
     {
-        for (int k = 0; k < 3; ++k)
-            if (p[k] == 0)
-                p[k] = 0; // -0 as +0
+        uint32_t b[3];
+        std::memcpy(b, p, 12);
+        for (uint32_t& bits : b)
+            if (bits == 0x80000000u)
+                bits = 0; // -0 as +0
         if (2 * (raw_.positions.size() + 1) > slots_.size())
             grow();
         const size_t mask = slots_.size() - 1;
-        for (size_t s = hash(p) & mask;; s = (s + 1) & mask) {
-            if (slots_[s] == kEmpty) {
-                slots_[s] = static_cast<uint32_t>(raw_.positions.size());
-                raw_.positions.push_back(p);
-                return slots_[s];
+        for (size_t s = hash(b) & mask;; s = (s + 1) & mask) {
+            Slot& slot = slots_[s];
+            if (slot.index == kEmpty) {
+                slot = Slot{b[0], b[1], b[2], static_cast<uint32_t>(raw_.positions.size())};
+                float f[3];
+                std::memcpy(f, b, 12);
+                raw_.positions.emplace_back(f[0], f[1], f[2]);
+                return slot.index;
             }
-            if (raw_.positions[slots_[s]] == p)
-                return slots_[s];
+            if (slot.x == b[0] && slot.y == b[1] && slot.z == b[2])
+                return slot.index;
         }
     }
 
 private:
     static constexpr uint32_t kEmpty = UINT32_MAX;
+    struct Slot {
+        uint32_t x, y, z, index;
+    };
 
-    static size_t hash(const glm::vec3& p)
+    static size_t hash(const uint32_t* b)
     {
-        uint32_t b[3];
-        std::memcpy(b, &p, 12);
-        uint64_t h = b[0] * 0x9E3779B97F4A7C15ull;
-        h ^= (h >> 29) ^ (b[1] * 0xC2B2AE3D27D4EB4Full);
-        h ^= (h >> 31) ^ (b[2] * 0x165667B19E3779F9ull);
-        return static_cast<size_t>(h ^ (h >> 32));
+        uint64_t h = (b[0] * 0x9E3779B97F4A7C15ull) ^ (b[1] * 0xC2B2AE3D27D4EB4Full) ^ (b[2] * 0x165667B19E3779F9ull);
+        return static_cast<size_t>(h ^ (h >> 29));
     }
 
     void grow()
     {
-        slots_.assign(2 * slots_.size(), kEmpty);
+        std::vector<Slot> old(2 * slots_.size(), Slot{0, 0, 0, kEmpty});
+        old.swap(slots_);
         const size_t mask = slots_.size() - 1;
-        for (uint32_t i = 0; i < raw_.positions.size(); ++i) {
-            size_t s = hash(raw_.positions[i]) & mask;
-            while (slots_[s] != kEmpty)
+        for (const Slot& slot : old) {
+            if (slot.index == kEmpty)
+                continue;
+            const uint32_t b[3] = {slot.x, slot.y, slot.z};
+            size_t s = hash(b) & mask;
+            while (slots_[s].index != kEmpty)
                 s = (s + 1) & mask;
-            slots_[s] = i;
+            slots_[s] = slot;
         }
     }
 
     RawMesh& raw_;
-    std::vector<uint32_t> slots_;
+    std::vector<Slot> slots_;
 };
 
 RawMesh read_stl_binary(std::string_view text, uint32_t n, const std::string& name)
 {
     RawMesh raw;
     Welder weld(raw, n); // about one vertex per two triangles in a closed mesh; grows
-    raw.corners.reserve(3 * static_cast<size_t>(n));
-    raw.polygon_ends.reserve(n);
+    raw.corners.resize(3 * static_cast<size_t>(n));
+    raw.triangles = n; // polygon_ends stays empty: all triangles
     const char* triangle = text.data() + 84;
     for (uint32_t t = 0; t < n; ++t, triangle += 50) {
         float f[9];
         std::memcpy(f, triangle + 12, 36); // after the facet normal; little-endian hosts only
-        for (int k = 0; k < 9; ++k)
-            if (!std::isfinite(f[k]))
-                throw input_error(name, ": triangle ", t, ": vertex ", k / 3, ": coordinate ", f[k],
-                                  " is not finite, expected a finite number");
+        uint32_t bits[9];
+        std::memcpy(bits, f, 36);
+        bool finite = true;
+        for (uint32_t b : bits)
+            finite = finite && (b & 0x7F800000u) != 0x7F800000u;
+        if (!finite)
+            for (int k = 0; k < 9; ++k)
+                if (!std::isfinite(f[k]))
+                    throw input_error(name, ": triangle ", t, ": vertex ", k / 3, ": coordinate ", f[k],
+                                      " is not finite, expected a finite number");
         for (int k = 0; k < 3; ++k)
-            raw.corners.push_back(weld.index(glm::vec3(f[3 * k], f[3 * k + 1], f[3 * k + 2])));
-        raw.end_polygon();
+            raw.corners[3 * static_cast<size_t>(t) + k] = weld.index(f + 3 * k);
     }
     return raw;
 }
@@ -126,7 +139,7 @@ RawMesh read_stl_ascii(std::string_view text, const std::string& name)
                 p[k] = static_cast<float>(mesh_text::checked_coordinate(value[k], where));
             // The first three vertices of a loop make its triangle.
             if (in_loop >= 0 && in_loop < 3)
-                loop[in_loop] = weld.index(glm::vec3(p[0], p[1], p[2]));
+                loop[in_loop] = weld.index(p);
             if (in_loop >= 0 && ++in_loop == 3) {
                 raw.corners.insert(raw.corners.end(), loop, loop + 3);
                 raw.end_polygon();

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -18,7 +19,9 @@ namespace clshade::mesh_text {
 
 inline bool is_space(char c)
 {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+    // ' ', '\t', '\n', '\v', '\f', '\r': bits of a mask, one test for the hot loops.
+    const unsigned u = static_cast<unsigned char>(c);
+    return u <= 32 && ((uint64_t(1) << u) & ((uint64_t(1) << 32) | 0x3E00u)) != 0;
 }
 
 // At most 40 characters of a token, in quotes, for a message.
@@ -65,6 +68,71 @@ private:
 };
 
 namespace detail {
+// The decimal numbers most files hold ("-0.037830", "1.5e-3"), parsed exactly: at most
+// 19 significant digits and a power of ten within 10^22 give the correctly rounded double
+// by one multiplication or division (Clinger's fast path), as strtod would. False for any
+// other token, which the caller then parses the slow way.
+inline bool fast_decimal(std::string_view token, double& value)
+{
+    static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                          1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    const char* p = token.data();
+    const char* const end = p + token.size();
+    bool negative = false;
+    if (p != end && (*p == '-' || *p == '+'))
+        negative = *p++ == '-';
+    uint64_t mantissa = 0;
+    int digits = 0, exponent = 0;
+    bool any = false;
+    while (p != end && *p == '0') // leading zeros are not significant
+        ++p, any = true;
+    for (; p != end && unsigned(*p - '0') < 10; ++p, any = true)
+        if (digits < 19)
+            mantissa = mantissa * 10 + unsigned(*p - '0'), ++digits;
+        else
+            return false;
+    if (p != end && *p == '.') {
+        ++p;
+        for (; p != end && unsigned(*p - '0') < 10; ++p, any = true) {
+            if (mantissa == 0 && *p == '0') {
+                --exponent; // zeros after the point and before the first digit
+                continue;
+            }
+            if (digits >= 19)
+                return false;
+            mantissa = mantissa * 10 + unsigned(*p - '0'), ++digits, --exponent;
+        }
+    }
+    if (!any)
+        return false;
+    if (p != end && (*p == 'e' || *p == 'E')) {
+        ++p;
+        bool negative_exponent = false;
+        if (p != end && (*p == '-' || *p == '+'))
+            negative_exponent = *p++ == '-';
+        if (p == end)
+            return false;
+        int e = 0;
+        for (; p != end && unsigned(*p - '0') < 10; ++p) {
+            if (e > 10000)
+                return false;
+            e = e * 10 + (*p - '0');
+        }
+        exponent += negative_exponent ? -e : e;
+    }
+    if (p != end || mantissa > (uint64_t(1) << 53))
+        return false;
+    double v = static_cast<double>(mantissa);
+    if (mantissa == 0)
+        v = 0;
+    else if (exponent < -22 || exponent > 22)
+        return false;
+    else
+        v = exponent < 0 ? v / kPow10[-exponent] : v * kPow10[exponent];
+    value = negative ? -v : v;
+    return true;
+}
+
 inline bool decimal_chars_only(std::string_view token)
 {
     for (char c : token)
@@ -82,6 +150,9 @@ inline bool decimal_chars_only(std::string_view token)
 template <typename Where>
 double checked_coordinate(std::string_view token, Where where)
 {
+    double fast = 0;
+    if (detail::fast_decimal(token, fast))
+        return fast; // finite and within float's range (at most 2^53 x 10^22)
     if (detail::decimal_chars_only(token)) {
         // from_chars does not take a leading '+'; strtod does, once.
         std::string_view digits = token;
