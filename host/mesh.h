@@ -1,4 +1,4 @@
-// Triangle meshes as flat arrays, loaded from OBJ, PLY, OFF and STL through OpenMesh.
+// Triangle meshes as flat arrays, loaded from OBJ, PLY, OFF and STL (host/mesh_readers.h).
 #pragma once
 
 #include <cstddef>

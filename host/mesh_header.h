@@ -1,11 +1,12 @@
 // What a mesh file says about its size before any of it is parsed.
 //
-// OpenMesh reserves memory for the element counts a PLY or OFF header (or a binary STL's
-// triangle count) claims before it reads the data, so a 100-byte file that claims 1e9
-// faces would allocate gigabytes. load_mesh calls check_mesh_size first: a header that
-// claims more elements than the rest of the file can hold is refused as malformed, and a
-// mesh whose estimated memory exceeds the limit is refused before anything is allocated
-// (or read: the checks of host/mesh.cpp read the whole file).
+// A reader that reserves memory for the element counts a PLY or OFF header (or a binary
+// STL's triangle count) claims would let a 100-byte file that claims 1e9 faces allocate
+// gigabytes. load_mesh calls check_mesh_size first: a header that claims more elements
+// than the rest of the file can hold is refused as malformed, and a mesh whose estimated
+// memory exceeds the limit is refused before anything is allocated (or read: the readers
+// of host/mesh_readers.h take the whole file). The header is read here as OpenMesh's
+// readers (which clshade used before its own) read it, and refused where they would loop.
 #pragma once
 
 #include <cstddef>
