@@ -48,7 +48,8 @@ int main(int argc, char** argv)
                 const double cpu_start = thread_cpu_ms();
                 const auto start = std::chrono::steady_clock::now();
                 triangles = clshade::load_mesh(file).triangle_count();
-                ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+                ms.push_back(
+                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
                 cpu_ms.push_back(thread_cpu_ms() - cpu_start);
             }
             std::sort(ms.begin(), ms.end());

@@ -69,7 +69,8 @@ RawMesh read_obj(std::string_view text, const std::string& name)
             for (size_t k = 0; k < std::min<size_t>(values, 3); ++k)
                 x[k] = checked_coordinate(value[k], where);
             if (kind == 0)
-                raw.positions.emplace_back(static_cast<float>(x[0]), static_cast<float>(x[1]), static_cast<float>(x[2]));
+                raw.positions.emplace_back(static_cast<float>(x[0]), static_cast<float>(x[1]),
+                                           static_cast<float>(x[2]));
             else if (kind == 1)
                 texcoords.emplace_back(static_cast<float>(x[0]), static_cast<float>(x[1]));
             else
@@ -96,15 +97,14 @@ RawMesh read_obj(std::string_view text, const std::string& name)
                         continue;
                     long long& i = index[part];
                     if (!mesh_text::parse_integer(field, i) || i == 0)
-                        throw input_error(where(), ": ", quoted(corner), ": ", kind_name[part], " index ",
-                                          quoted(field), ", expected a whole number other than 0",
-                                          field.find('#') != std::string_view::npos
-                                              ? " (a face line cannot hold a comment)"
-                                              : "");
+                        throw input_error(
+                            where(), ": ", quoted(corner), ": ", kind_name[part], " index ", quoted(field),
+                            ", expected a whole number other than 0",
+                            field.find('#') != std::string_view::npos ? " (a face line cannot hold a comment)" : "");
                     if (i < 0 && count[part] + i < 0)
                         throw input_error(where(), ": ", kind_name[part], " index ", i,
-                                          " is out of range, expected -1 to -", count[part], " (", count[part],
-                                          " ", kind_plural[part], " before this line)");
+                                          " is out of range, expected -1 to -", count[part], " (", count[part], " ",
+                                          kind_plural[part], " before this line)");
                     if (i > count[part])
                         forward.push_back({number, part, i});
                     if (i < 0)
@@ -122,8 +122,8 @@ RawMesh read_obj(std::string_view text, const std::string& name)
     for (const Forward& f : forward)
         if (f.index > count[f.kind])
             throw input_error(name, ": line ", f.line, ": f: ", kind_name[f.kind], " index ", f.index,
-                              " is out of range, expected 1 to ", count[f.kind], " (the file has ", count[f.kind],
-                              " ", kind_plural[f.kind], ")");
+                              " is out of range, expected 1 to ", count[f.kind], " (the file has ", count[f.kind], " ",
+                              kind_plural[f.kind], ")");
 
     // Texture coordinates per corner; normals per vertex, the last corner's that names one.
     raw.has_uvs = count[1] > 0;

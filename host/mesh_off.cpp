@@ -49,7 +49,8 @@ RawMesh read_off_binary(std::string_view text, size_t at, const OffHeader& h, co
         for (int k = 0; k < 3; ++k) {
             p[k] = f32("the vertices");
             if (!std::isfinite(p[k]))
-                throw input_error(name, ": vertex ", v, ": coordinate ", p[k], " is not finite, expected a finite number");
+                throw input_error(name, ": vertex ", v, ": coordinate ", p[k],
+                                  " is not finite, expected a finite number");
         }
         raw.positions.emplace_back(p[0], p[1], p[2]);
         if (h.normals) {
@@ -141,8 +142,8 @@ RawMesh read_off(std::string_view text, const std::string& name)
             bool overflow_e = false;
             if (t.size() < first + 3 || !mesh_text::parse_integer(t[first], vertices, &overflow_v) ||
                 !mesh_text::parse_integer(t[first + 1], faces, &overflow_f) ||
-                !mesh_text::parse_integer(t[first + 2], edges, &overflow_e) || overflow_v || overflow_f ||
-                overflow_e || vertices < 0 || faces < 0 || edges < 0)
+                !mesh_text::parse_integer(t[first + 2], edges, &overflow_e) || overflow_v || overflow_f || overflow_e ||
+                vertices < 0 || faces < 0 || edges < 0)
                 throw input_error(where(), ": counts ", quoted(line),
                                   ", expected \"VERTICES FACES EDGES\" (whole numbers >= 0)");
             // The counts are bounded by the file's size (host/mesh_header.h checks them).
@@ -180,7 +181,8 @@ RawMesh read_off(std::string_view text, const std::string& name)
         // Faces.
         long long k = 0;
         bool overflow = false;
-        if (!mesh_text::parse_integer(t[0], k, &overflow) || overflow || k < 3 || static_cast<long long>(t.size()) < k + 1)
+        if (!mesh_text::parse_integer(t[0], k, &overflow) || overflow || k < 3 ||
+            static_cast<long long>(t.size()) - 1 < k)
             throw input_error(where(), ": face ", seen, ": ", quoted(line),
                               ", expected a vertex count of 3 or more and that many indices");
         for (long long j = 1; j <= k; ++j) {
@@ -197,7 +199,9 @@ RawMesh read_off(std::string_view text, const std::string& name)
     }
     if (state != Done)
         throw input_error(name, ": the file ends at line ", lines.number(), " inside the ",
-                          state == Faces ? "faces" : state == Vertices ? "vertices" : "header",
+                          state == Faces      ? "faces"
+                          : state == Vertices ? "vertices"
+                                              : "header",
                           " (the header declares ", vertices, " vertices and ", faces,
                           " faces), expected the whole mesh");
     return raw;

@@ -41,19 +41,14 @@ int size_of(Type t)
 {
     switch (t) {
     case Type::I8:
-    case Type::U8:
-        return 1;
+    case Type::U8: return 1;
     case Type::I16:
-    case Type::U16:
-        return 2;
+    case Type::U16: return 2;
     case Type::I32:
     case Type::U32:
-    case Type::F32:
-        return 4;
-    case Type::F64:
-        return 8;
-    default:
-        return 0;
+    case Type::F32: return 4;
+    case Type::F64: return 8;
+    default: return 0;
     }
 }
 
@@ -200,8 +195,8 @@ RawMesh read_ply(std::string_view text, const std::string& name)
                     p.role = Role::StripIndices;
             } else if (e.name == "vertex") {
                 static const std::pair<const char*, Role> kRoles[] = {
-                    {"x", Role::X},   {"y", Role::Y},   {"z", Role::Z}, {"nx", Role::NX}, {"ny", Role::NY},
-                    {"nz", Role::NZ}, {"u", Role::U},   {"s", Role::U}, {"v", Role::V},   {"t", Role::V}};
+                    {"x", Role::X},   {"y", Role::Y}, {"z", Role::Z}, {"nx", Role::NX}, {"ny", Role::NY},
+                    {"nz", Role::NZ}, {"u", Role::U}, {"s", Role::U}, {"v", Role::V},   {"t", Role::V}};
                 for (const auto& [n, role] : kRoles)
                     if (p.name == n)
                         p.role = role;
@@ -244,16 +239,16 @@ RawMesh read_ply(std::string_view text, const std::string& name)
 
     // ---- Body.
     Body in(text, body, ascii, !ascii && big == little_endian_host());
-    std::vector<uint32_t> polygon;    // one face's vertex indices
-    std::vector<double> texcoord;     // one face's texcoord list
-    std::vector<long long> strip;     // the strip being read
+    std::vector<uint32_t> polygon; // one face's vertex indices
+    std::vector<double> texcoord;  // one face's texcoord list
+    std::vector<long long> strip;  // the strip being read
     auto add_polygon = [&](const uint32_t* v, size_t n, const double* uv, size_t uv_stride) {
         for (size_t k = 0; k < n; ++k) {
             raw.corners.push_back(v[k]);
             if (corner_uvs)
-                raw.corner_uvs.push_back(uv ? glm::vec2(static_cast<float>(uv[uv_stride * k]),
-                                                        static_cast<float>(uv[uv_stride * k + 1]))
-                                            : glm::vec2(0));
+                raw.corner_uvs.push_back(
+                    uv ? glm::vec2(static_cast<float>(uv[uv_stride * k]), static_cast<float>(uv[uv_stride * k + 1]))
+                       : glm::vec2(0));
         }
         raw.end_polygon();
     };

@@ -46,7 +46,7 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     mesh.has_uvs = raw.has_uvs;
 
     std::vector<uint32_t> first(n, kNone); // the first output vertex of each position
-    std::vector<uint32_t> stamp; // the last polygon that used each position (not for triangles)
+    std::vector<uint32_t> stamp;           // the last polygon that used each position (not for triangles)
     std::vector<uint32_t> source;          // the position of each output vertex
     // Output vertices of a position after its first, one per other texture coordinate.
     std::unordered_map<Corner, uint32_t, CornerHash> splits;

@@ -162,7 +162,8 @@ double checked_coordinate(std::string_view token, Where where)
         const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
         if (ec == std::errc() && end == digits.data() + digits.size()) {
             if (std::fabs(value) > FLT_MAX)
-                throw input_error(where(), ": ", quoted(token), " is not finite (as a float), expected a finite number");
+                throw input_error(where(), ": ", quoted(token),
+                                  " is not finite (as a float), expected a finite number");
             return value;
         }
         if (ec != std::errc::result_out_of_range)
@@ -177,7 +178,8 @@ double checked_coordinate(std::string_view token, Where where)
     if (!std::isfinite(value) || std::fabs(value) > FLT_MAX)
         throw input_error(where(), ": ", quoted(token), " is not finite (as a float), expected a finite number");
     if (!detail::decimal_chars_only(token))
-        throw input_error(where(), ": ", quoted(token), " is not a decimal number, expected digits, sign, "
+        throw input_error(where(), ": ", quoted(token),
+                          " is not a decimal number, expected digits, sign, "
                           "point and exponent only");
     return value;
 }

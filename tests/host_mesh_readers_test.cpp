@@ -38,8 +38,8 @@ std::vector<std::vector<glm::vec3>> triangles_of(const Mesh& m)
 {
     std::vector<std::vector<glm::vec3>> out;
     for (size_t t = 0; t < m.triangle_count(); ++t)
-        out.push_back({m.positions[m.indices[3 * t]], m.positions[m.indices[3 * t + 1]],
-                       m.positions[m.indices[3 * t + 2]]});
+        out.push_back(
+            {m.positions[m.indices[3 * t]], m.positions[m.indices[3 * t + 1]], m.positions[m.indices[3 * t + 2]]});
     return out;
 }
 
@@ -180,7 +180,7 @@ TEST(MeshReaders, RepeatedVerticesInAFace)
     Mesh m = load_mesh(test::write_file(dir / "repeat.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2 3\n"));
     EXPECT_EQ(m.triangle_count(), 1u);
     m = load_mesh(test::write_file(dir / "repeat.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n"
-                                                      "4 1 3 2 2\n"));
+                                                       "4 1 3 2 2\n"));
     EXPECT_EQ(m.triangle_count(), 1u);
     EXPECT_EQ(m.positions.size(), 3u); // vertex 3 only in the dropped face
     const std::string message =
@@ -218,9 +218,19 @@ TEST(MeshReaders, RefusesBinaryOffDefects)
 // and for the long ones read the slow way.
 TEST(MeshReaders, ReadsNumbersAsStrtodDoes)
 {
-    const char* numbers[] = {"0.1", "-0.037830", "1e-3", "+.5", "5.", "123456789.123456789", "1.5E+7",
-                             "0.000000000000000000000000000001", "-0", "3.4028234e38", "1e-400",
-                             "98765432109876543210", "0.30000000000000004"};
+    const char* numbers[] = {"0.1",
+                             "-0.037830",
+                             "1e-3",
+                             "+.5",
+                             "5.",
+                             "123456789.123456789",
+                             "1.5E+7",
+                             "0.000000000000000000000000000001",
+                             "-0",
+                             "3.4028234e38",
+                             "1e-400",
+                             "98765432109876543210",
+                             "0.30000000000000004"};
     std::string text;
     for (const char* x : numbers)
         text += std::string("v ") + x + " 0 0\n";
