@@ -1,6 +1,6 @@
 // The STL reader: binary (80-byte header, uint32 count, 50 bytes a triangle) when the
-// file's size is the one the count implies, else ASCII ("vertex x y z" lines, three per
-// "outer loop"). Vertices with equal coordinates are welded into one, so that the mesh
+// file's size is the one the count implies, else ASCII (the three "vertex x y z" lines
+// after each "outer loop" make a triangle). Vertices with equal coordinates are welded into one, so that the mesh
 // has shared vertices and smooth area-weighted normals.
 #include <cmath>
 #include <cstring>
@@ -113,16 +113,16 @@ RawMesh read_stl_ascii(std::string_view text, const std::string& name)
     RawMesh raw;
     Welder weld(raw, text.size() / 200);
     uint32_t loop[3];
-    int in_loop = -1; // vertices of the current "outer loop" so far; -1 outside one
+    int in_loop = -1; // vertices read after the last "outer loop"; -1 when not reading them
     mesh_text::Lines lines(text);
     std::string_view line;
     while (lines.next(line)) {
         size_t at = 0;
         const std::string_view key = mesh_text::next_token(line, at);
+        const size_t number = lines.number();
         if (key == "outer") {
             in_loop = 0;
         } else if (key == "vertex") {
-            const size_t number = lines.number();
             auto where = [&] { return name + ": line " + std::to_string(number) + ": vertex"; };
             std::string_view value[3];
             size_t values = 0;
@@ -137,15 +137,18 @@ RawMesh read_stl_ascii(std::string_view text, const std::string& name)
             float p[3];
             for (int k = 0; k < 3; ++k)
                 p[k] = static_cast<float>(mesh_text::checked_coordinate(value[k], where));
-            // The first three vertices of a loop make its triangle.
-            if (in_loop >= 0 && in_loop < 3)
-                loop[in_loop] = weld.index(p);
-            if (in_loop >= 0 && ++in_loop == 3) {
-                raw.corners.insert(raw.corners.end(), loop, loop + 3);
-                raw.end_polygon();
+            if (in_loop >= 0) {
+                loop[in_loop++] = weld.index(p);
+                if (in_loop == 3) {
+                    raw.corners.insert(raw.corners.end(), loop, loop + 3);
+                    raw.end_polygon();
+                    in_loop = -1; // what follows, up to the next "outer loop", is not read
+                }
             }
-        } else if (key == "endloop") {
-            in_loop = -1;
+        } else if (in_loop >= 0 && !key.empty()) {
+            // The three lines after "outer loop" are the triangle's vertices.
+            throw input_error(name, ": line ", number, ": ", mesh_text::quoted(key), " as vertex ", in_loop,
+                              " of a facet's loop, expected \"vertex x y z\"");
         }
     }
     return raw;

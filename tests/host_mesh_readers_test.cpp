@@ -141,6 +141,18 @@ TEST(MeshReaders, WeldsStlVerticesWithEqualCoordinates)
     }
 }
 
+// The three lines after "outer loop" are a facet's vertices; anything else there is
+// refused, naming the line (a reader that takes those lines as vertices misreads it).
+TEST(MeshReaders, RefusesAStlLoopWithoutThreeVertexLines)
+{
+    const std::string text = "solid bad\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertx 1 0 0\n"
+                             "   vertex 0 1 0\n  endloop\n endfacet\nendsolid bad\n";
+    const std::string message = load_error(test::write_file(test::temp_dir() / "loop.stl", text));
+    EXPECT_NE(message.find("loop.stl: line 5: \"vertx\" as vertex 1 of a facet's loop, expected \"vertex x y z\""),
+              std::string::npos)
+        << message;
+}
+
 // A face without texture coordinates in a file that has some gets UV (0, 0) at its
 // corners; vertices 2 and 3 are then split (their UVs in the first face, (0, 0) in the
 // second).
