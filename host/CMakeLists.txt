@@ -25,6 +25,11 @@ add_library(clshade_model STATIC
   image/oiio_module_loader.cpp
   mesh/mesh.cpp
   mesh/mesh_header.cpp
+  mesh/mesh_obj.cpp
+  mesh/mesh_off.cpp
+  mesh/mesh_ply.cpp
+  mesh/mesh_raw.cpp
+  mesh/mesh_stl.cpp
   model/kernel_variant.cpp
   model/shading_inputs.cpp
   raster/coverage.cpp
@@ -39,7 +44,7 @@ target_include_directories(clshade_model BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_D
 target_compile_definitions(clshade_model PUBLIC GLM_FORCE_XYZW_ONLY PRIVATE CLSHADE_MODEL_LAYER)
 target_link_libraries(clshade_model
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenMeshCore OpenEXR::OpenEXR PkgConfig::libdeflate ${CMAKE_DL_LIBS} clshade_warnings)
+  PRIVATE OpenEXR::OpenEXR PkgConfig::libdeflate ${CMAKE_DL_LIBS} clshade_warnings)
 
 # The OpenImageIO module, built next to the clshade executable, where the loader looks
 # first; the loader also knows this build path, for the tests and benchmarks in other

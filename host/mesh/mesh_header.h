@@ -1,11 +1,12 @@
 // What a mesh file says about its size before any of it is parsed.
 //
-// OpenMesh reserves memory for the element counts a PLY or OFF header (or a binary STL's
-// triangle count) claims before it reads the data, so a 100-byte file that claims 1e9
-// faces would allocate gigabytes. load_mesh calls check_mesh_size first: a header that
-// claims more elements than the rest of the file can hold is refused as malformed, and a
-// mesh whose estimated memory exceeds the limit is refused before anything is allocated
-// (or read: the checks of host/mesh/mesh.cpp read the whole file).
+// A reader that reserves memory for the element counts a PLY or OFF header (or a binary
+// STL's triangle count) claims would let a 100-byte file that claims 1e9 faces allocate
+// gigabytes. load_mesh calls check_mesh_size first: a header that claims more elements
+// than the rest of the file can hold is refused as malformed, and a mesh whose estimated
+// memory exceeds the limit is refused before anything is allocated (or read: the readers
+// of host/mesh/mesh_readers.h take the whole file). The header is read here as OpenMesh's
+// readers (which clshade used before its own) read it, and refused where they would loop.
 #pragma once
 
 #include <cstddef>
@@ -37,12 +38,5 @@ MeshFileClaim inspect_mesh_header(const std::filesystem::path& file);
 
 // inspect_mesh_header, then throws InputError when the estimate exceeds max_bytes.
 void check_mesh_size(const std::filesystem::path& file, size_t max_bytes);
-
-// An ASCII OFF file read as OpenMesh's reader reads it (operator>> into unsigned and
-// float, in its order): throws InputError where one of those reads fails, since OpenMesh
-// would go on with stale values (a count, or the vertex count as the next face's size)
-// and loop or allocate by them. Other files pass. load_mesh calls it after its own,
-// more precise, checks of the file's text.
-void check_off_reads(const std::filesystem::path& file);
 
 } // namespace clshade
