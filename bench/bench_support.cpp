@@ -293,8 +293,8 @@ PathComparison compare_pixel_and_vertex(Renderer& renderer, Scene scene, const s
             samples[p].total.push_back(r.raster_ms + r.shade_ms);
             samples[p].shade.push_back(r.shade_ms);
             if (r.vertex) {
-                samples[p].vertex_kernel.push_back((*r.vertex)["vertex_kernel_ms"].get<double>());
-                samples[p].interpolate.push_back((*r.vertex)["interpolate_ms"].get<double>());
+                samples[p].vertex_kernel.push_back(r.vertex->vertex_kernel_ms);
+                samples[p].interpolate.push_back(r.vertex->interpolate_ms);
             }
         }
     row.pixel_ms = summarise(samples[0].total).median;
@@ -315,13 +315,13 @@ PathComparison compare_pixel_and_vertex(Renderer& renderer, Scene scene, const s
     RenderReport r;
     CompareImages images;
     renderer.render(scene, request, r, &images);
-    const nlohmann::json& c = *r.compare;
-    row.pixels = c["pixels"].get<size_t>();
-    row.rmse = c["rmse"].get<double>();
-    row.max_abs = c["max_abs"].get<double>();
-    row.over1 = c["frac_over_1_255"].get<double>();
-    row.over8 = c["frac_over_8_255"].get<double>();
-    row.vertices = (*r.vertex)["vertices"].get<size_t>();
+    const ImageDiff& d = r.compare->diff;
+    row.pixels = d.pixels;
+    row.rmse = d.rmse;
+    row.max_abs = d.max_abs;
+    row.over1 = d.frac_over_1_255;
+    row.over8 = d.frac_over_8_255;
+    row.vertices = r.vertex->vertices;
     return row;
 }
 

@@ -232,7 +232,7 @@ TEST(Gouraud, MissesTheHighlightOfALightCloseAboveAFlatQuad)
     EXPECT_LE(pixel_peak, 1.0f + 1e-5f);
     EXPECT_NEAR(vertex_peak, corner, 1e-5);
     EXPECT_LT(vertex_peak, 0.1f * pixel_peak);
-    EXPECT_EQ(vertex_report.mode, "vertex");
+    EXPECT_EQ(vertex_report.mode, ShadingMode::Vertex);
     EXPECT_EQ(vertex_report.pixels_covered, pixel_report.pixels_covered);
 }
 
@@ -256,9 +256,9 @@ TEST(Gouraud, ConvergesToPerPixelAsTheSphereIsTessellated)
         CompareImages images;
         renderer().render(scene, request, report, &images);
         ASSERT_TRUE(report.compare.has_value());
-        rmse.push_back((*report.compare)["rmse"].get<double>());
+        rmse.push_back(report.compare->diff.rmse);
         std::printf("[ convergence ] %3d x %3d: %6zu triangles, rmse %.6f, max_abs %.4f\n", rings, 2 * rings,
-                    report.triangles, rmse.back(), (*report.compare)["max_abs"].get<double>());
+                    report.triangles, rmse.back(), report.compare->diff.max_abs);
     }
     for (size_t i = 1; i < rmse.size(); ++i)
         EXPECT_LT(rmse[i], rmse[i - 1]) << "tessellation step " << i;

@@ -22,6 +22,7 @@
 
 #include "host/common/timing.h"
 #include "host/common/errors.h"
+#include "host/common/file_names.h"
 #include "host/image/image.h"
 #include "host/batch/progress.h"
 #include "host/render/memory_budget.h"
@@ -53,14 +54,6 @@ std::string fnv1a(const std::string& text)
     char hex[17];
     std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
     return hex;
-}
-
-std::string lower_extension(const std::filesystem::path& p)
-{
-    std::string ext = p.extension().string();
-    for (char& c : ext)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
 }
 
 json read_json_file(const std::filesystem::path& file, const char* what)
@@ -361,11 +354,6 @@ public:
 private:
     struct sigaction old_int_ {}, old_term_ {};
 };
-
-PixelFormat format_for(const std::string& output)
-{
-    return lower_extension(output) == ".exr" ? PixelFormat::Float : PixelFormat::Rgba8;
-}
 
 } // namespace
 
@@ -681,7 +669,7 @@ BatchSummary run_batch(const BatchOptions& options)
             try {
                 ResolvedJob r = resolve_job(jf, jf.jobs[p.job], options.reference);
                 check_memory({r.scene.image.width, r.scene.image.height, r.scene.shading.mode != ShadingMode::Pixel,
-                              format_for(jf.jobs[p.job].output), false, options.reference},
+                              output_format(jf.jobs[p.job].output), false, options.reference},
                              options.max_memory, jf.file.string() + ": " + jf.jobs[p.job].where);
                 w->hash = r.hash;
                 w->geometry = r.geometry;
@@ -775,7 +763,7 @@ BatchSummary run_batch(const BatchOptions& options)
                 row["height"] = w.report.height;
                 row["pixels_covered"] = w.report.pixels_covered;
                 if (w.report.reference)
-                    row["reference"] = *w.report.reference;
+                    row["reference"] = to_json(*w.report.reference);
             } else {
                 row["error"] = w.error;
             }
@@ -811,7 +799,7 @@ BatchSummary run_batch(const BatchOptions& options)
             try {
                 RenderRequest request;
                 request.reference = options.reference;
-                request.format = format_for(jf.jobs[w.job].output);
+                request.format = output_format(jf.jobs[w.job].output);
                 request.max_memory = options.max_memory;
                 const auto t = Clock::now();
                 if (w.full_render) {

@@ -23,6 +23,7 @@
 
 #include "host/batch/batch.h"
 #include "host/common/errors.h"
+#include "host/common/file_names.h"
 #include "host/common/process_clock.h"
 #include "host/image/image.h"
 #include "host/image/image_encode.h"
@@ -100,20 +101,22 @@ void write_images(const std::vector<std::pair<const Image*, std::filesystem::pat
     }
 }
 
+// A number as --stats writes it (JSON's shortest round-trip form; null when not finite).
+std::string json_number(double v) { return std::isfinite(v) ? nlohmann::json(v).dump() : "null"; }
+
 void print_compare(const RenderReport& r)
 {
     if (r.vertex)
-        std::printf("clshade: vertex path: %s vertices, vertex kernel %.2f ms, interpolation %.2f ms "
+        std::printf("clshade: vertex path: %zu vertices, vertex kernel %.2f ms, interpolation %.2f ms "
                     "(%s), shade %.2f ms\n",
-                    (*r.vertex)["vertices"].dump().c_str(), (*r.vertex)["vertex_kernel_ms"].get<double>(),
-                    (*r.vertex)["interpolate_ms"].get<double>(),
-                    (*r.vertex)["interpolator"].get<std::string>().c_str(), (*r.vertex)["shade_ms"].get<double>());
+                    r.vertex->vertices, r.vertex->vertex_kernel_ms, r.vertex->interpolate_ms,
+                    r.vertex->interpolator == Interpolator::Host ? "host" : "kernel", r.vertex->shade_ms);
     if (r.compare) {
-        const auto& c = *r.compare;
+        const ImageDiff& d = r.compare->diff;
         std::printf("clshade: per-pixel vs per-vertex: rmse %s, max_abs %s, psnr %s dB, > 1/255 on %s, "
                     "> 8/255 on %s of the covered pixels\n",
-                    c["rmse"].dump().c_str(), c["max_abs"].dump().c_str(), c["psnr_db"].dump().c_str(),
-                    c["frac_over_1_255"].dump().c_str(), c["frac_over_8_255"].dump().c_str());
+                    json_number(d.rmse).c_str(), json_number(d.max_abs).c_str(), json_number(d.psnr_db).c_str(),
+                    json_number(d.frac_over_1_255).c_str(), json_number(d.frac_over_8_255).c_str());
     }
 }
 
@@ -180,29 +183,22 @@ void print_summary(const RenderReport& r)
                     "background\n",
                     r.pixels_invalid);
     if (r.reference) {
-        const auto& e = *r.reference;
+        const ErrorReport& e = *r.reference;
         std::printf("clshade: error against the double reference: max_abs %s, rmse %s, psnr %s dB, "
                     "max_rel %s\n",
-                    e["max_abs"].dump().c_str(), e["rmse"].dump().c_str(), e["psnr_db"].dump().c_str(),
-                    e["max_rel"].dump().c_str());
+                    json_number(e.max_abs).c_str(), json_number(e.rmse).c_str(), json_number(e.psnr_db).c_str(),
+                    json_number(e.max_rel).c_str());
         // Where and why: the worst pixel with its G-buffer inputs.
-        if (e.contains("worst") && e["worst"].is_object()) {
-            const auto& w = e["worst"];
-            std::printf("clshade: worst pixel (%s, %s) channel %s: kernel %s, reference %s, P %s, N %s, "
-                        "material %s\n",
-                        w["x"].dump().c_str(), w["y"].dump().c_str(), w["channel"].get<std::string>().c_str(),
-                        w["kernel"].dump().c_str(), w["reference"].dump().c_str(), w["P"].dump().c_str(),
-                        w["N"].dump().c_str(), w["material"].dump().c_str());
+        if (e.worst_x >= 0) {
+            static const char* const channels[] = {"r", "g", "b", "a"};
+            const auto vec3 = [](const float* v) { return nlohmann::json({v[0], v[1], v[2]}).dump(); };
+            std::printf("clshade: worst pixel (%d, %d) channel %s: kernel %s, reference %s, P %s, N %s, "
+                        "material %u\n",
+                        e.worst_x, e.worst_y, channels[e.worst_channel], json_number(e.worst_kernel).c_str(),
+                        json_number(e.worst_reference).c_str(), vec3(e.worst_p).c_str(), vec3(e.worst_n).c_str(),
+                        e.worst_material);
         }
     }
-}
-
-PixelFormat format_for(const std::string& output)
-{
-    std::string ext = std::filesystem::path(output).extension().string();
-    for (char& c : ext)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return ext == ".exr" ? PixelFormat::Float : PixelFormat::Rgba8;
 }
 
 // The time each stage of a run took, in ms, for --stats "stages" (README, --stats).
@@ -245,7 +241,7 @@ int run_render(const std::string& scene_file, const std::string& size, const std
     check_stats_path(o.stats);
     RenderRequest request;
     request.reference = o.reference;
-    request.format = format_for(o.output);
+    request.format = output_format(o.output);
     request.max_memory = parse_memory(o.max_memory);
     request.gbuffer_out = gbuffer_out;
     check_memory({scene.image.width, scene.image.height, scene.shading.mode != ShadingMode::Pixel, request.format,
@@ -308,7 +304,7 @@ int run_shade(const std::string& gbuffer_file, const std::string& scene_file, co
     check_stats_path(o.stats);
     RenderRequest request;
     request.reference = o.reference;
-    request.format = format_for(o.output);
+    request.format = output_format(o.output);
     request.max_memory = parse_memory(o.max_memory);
     t = Clock::now();
     GBuffer gbuffer = read_gbuffer_exr(gbuffer_file, request.max_memory);

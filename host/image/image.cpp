@@ -9,21 +9,19 @@
 #include <unistd.h>
 
 #include "host/common/errors.h"
+#include "host/common/file_names.h"
 #include "host/image/image_encode.h"
 #include "host/image/oiio_module.h"
 
 namespace clshade {
 namespace {
 
-std::string lower_extension(const std::filesystem::path& file)
-{
-    std::string ext = file.extension().string();
-    for (char& c : ext)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
-}
-
 } // namespace
+
+PixelFormat output_format(const std::filesystem::path& file)
+{
+    return lower_extension(file) == ".exr" ? PixelFormat::Float : PixelFormat::Rgba8;
+}
 
 void Image::allocate(int w, int h, int s, PixelFormat f)
 {

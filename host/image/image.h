@@ -42,6 +42,9 @@ struct ImageWriteTimes {
 void write_image(const Image& image, const std::filesystem::path& file, Compression compression,
                  ImageWriteTimes* times = nullptr);
 
+// The format an output file stores: Float for .exr, Rgba8 otherwise (.png).
+PixelFormat output_format(const std::filesystem::path& file);
+
 // The extension check write_image does, for refusing bad output names before any work.
 void check_output_path(const std::filesystem::path& file, const char* option);
 

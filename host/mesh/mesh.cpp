@@ -16,24 +16,17 @@
 #include <unistd.h>
 
 #include "host/common/errors.h"
+#include "host/common/file_names.h"
 #include "host/mesh/mesh_header.h"
 #include "host/mesh/mesh_readers.h"
 
 namespace clshade {
 namespace {
 
-bool is_supported_extension(std::string ext)
+bool is_supported_extension(const std::string& extension)
 {
-    for (char& c : ext)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const std::string ext = lower_ascii(extension);
     return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl";
-}
-
-std::string lower(std::string s)
-{
-    for (char& c : s)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
 }
 
 // The bytes of a file: mapped read-only with its pages populated up front (no copy, no
@@ -144,7 +137,7 @@ Mesh load_mesh(const std::filesystem::path& file, size_t max_bytes)
     check_mesh_size(file, max_bytes); // before anything reads or reserves for the whole file
     const FileBytes bytes(file);
     const std::string_view text = bytes.view();
-    const std::string ext = lower(file.extension().string());
+    const std::string ext = lower_ascii(file.extension().string());
     RawMesh raw = ext == ".obj"   ? read_obj(text, name)
                   : ext == ".ply" ? read_ply(text, name)
                   : ext == ".off" ? read_off(text, name)

@@ -7,16 +7,11 @@
 #include <string>
 
 #include "host/common/errors.h"
+#include "host/common/file_names.h"
 
 namespace clshade {
 namespace {
 
-std::string lower(std::string s)
-{
-    for (char& c : s)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
 
 // Bytes of one value of a PLY scalar type, 0 when the name is not a PLY type.
 uint64_t ply_type_bytes(const std::string& type)
@@ -256,7 +251,7 @@ MeshFileClaim inspect_mesh_header(const std::filesystem::path& file)
     std::ifstream in(file, std::ios::binary);
     if (!in)
         throw input_error(name, ": cannot read mesh file");
-    const std::string ext = lower(file.extension().string());
+    const std::string ext = lower_ascii(file.extension().string());
     MeshFileClaim claim;
     claim.file_bytes = file_bytes;
     if (ext == ".ply") {

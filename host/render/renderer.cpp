@@ -40,8 +40,6 @@ std::string cache_state_since(const OpenClRuntime& r, const BuildCounts& before)
                               now.cache_hits - before.cache_hits);
 }
 
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
 // A world-space G-buffer's positions and normals in view space (`view` is a rigid
 // gluLookAt matrix, so its rotation also maps the normals).
 GBuffer view_space_copy(const GBuffer& world, const glm::dmat4& view)
@@ -77,15 +75,42 @@ nlohmann::json RenderReport::to_json() const
                         {"device", device},
                         {"variant", variant}};
     if (reference) {
-        j["reference"] = *reference;
+        j["reference"] = clshade::to_json(*reference);
         j["reference_ms"] = reference_ms;
     }
-    j["mode"] = mode;
+    j["mode"] = mode == ShadingMode::Pixel ? "pixel" : mode == ShadingMode::Vertex ? "vertex" : "compare";
     if (vertex)
-        j["vertex"] = *vertex;
+        j["vertex"] = clshade::to_json(*vertex);
     if (compare)
-        j["compare"] = *compare;
-    (void)finite_or_null;
+        j["compare"] = clshade::to_json(*compare);
+    return j;
+}
+
+nlohmann::json to_json(const VertexPathReport& v)
+{
+    return {{"vertices", v.vertices},
+            {"raster_ms", v.raster_ms},
+            {"vertex_prepare_ms", v.vertex_prepare_ms},
+            {"vertex_kernel_ms", v.vertex_kernel_ms},
+            {"vertex_ms", v.vertex_ms},
+            {"interpolate_ms", v.interpolate_ms},
+            {"interpolator", v.interpolator == Interpolator::Host ? "host" : "kernel"},
+            {"shade_ms", v.shade_ms},
+            {"total_ms", v.total_ms}};
+}
+
+nlohmann::json to_json(const CompareReport& c)
+{
+    nlohmann::json j = to_json(c.diff);
+    j["pixel"] = {{"raster_ms", c.pixel_raster_ms},
+                  {"shade_ms", c.pixel_shade_ms},
+                  {"kernel_ms", c.pixel_kernel_ms},
+                  {"total_ms", c.pixel_raster_ms + c.pixel_shade_ms}};
+    j["vertex"] = to_json(c.vertex);
+    j["raster_note"] = "one rasterization (with barycentrics) serves both paths";
+    j["diff_ms"] = c.diff_ms;
+    if (c.vertex_reference)
+        j["vertex_reference"] = to_json(*c.vertex_reference);
     return j;
 }
 
@@ -290,7 +315,7 @@ Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* cover
         else
             shader_.shade(gbuffer, inputs, floats, coverage);
         ReferenceImage ref = reference_shade_pixels(gbuffer, inputs);
-        report.reference = to_json(compare_to_reference(floats, ref, gbuffer));
+        report.reference = compare_to_reference(floats, ref, gbuffer);
         report.reference_ms = ms_since(ref_start);
     }
     return image;

@@ -15,9 +15,11 @@
 
 #include "host/gbuffer/gbuffer.h"
 #include "host/image/image.h"
+#include "host/image/image_diff.h"
 #include "host/mesh/mesh.h"
 #include "host/opencl/opencl_runtime.h"
 #include "host/raster/rasterizer.h"
+#include "host/reference/reference.h"
 #include "host/scene/scene.h"
 #include "host/shade/pixel_shader.h"
 #include "host/shade/vertex_shader.h"
@@ -35,7 +37,26 @@ struct Geometry {
     std::vector<glm::dmat4> object_to_space;
 };
 
-// What a render did, for --stats.
+// The per-vertex path's figures (vertex and compare modes).
+struct VertexPathReport {
+    size_t vertices = 0;
+    double raster_ms = 0;
+    double vertex_prepare_ms = 0, vertex_kernel_ms = 0, vertex_ms = 0; // lighting the vertices
+    double interpolate_ms = 0;
+    Interpolator interpolator = Interpolator::Host;
+    double shade_ms = 0, total_ms = 0;
+};
+
+// Compare mode: the difference of the two paths and both paths' times.
+struct CompareReport {
+    ImageDiff diff;
+    double pixel_raster_ms = 0, pixel_shade_ms = 0, pixel_kernel_ms = 0;
+    VertexPathReport vertex;
+    double diff_ms = 0;
+    std::optional<ErrorReport> vertex_reference; // the vertex path against its reference
+};
+
+// What a render did, for --stats; JSON only where it is written (to_json).
 struct RenderReport {
     int width = 0, height = 0;
     size_t triangles = 0;
@@ -50,14 +71,16 @@ struct RenderReport {
     double textures_ms = 0, meshes_ms = 0; // parts of load_ms (render only)
     std::string device;
     std::string variant;
-    std::optional<nlohmann::json> reference; // max_abs, rmse, psnr_db, ...
-    // Per-vertex and compare modes (host/vertex_render.cpp).
-    std::string mode = "pixel";
-    std::optional<nlohmann::json> vertex;  // the vertex path's stages (vertex and compare modes)
-    std::optional<nlohmann::json> compare; // compare mode: the difference and both paths' times
+    std::optional<ErrorReport> reference; // with RenderRequest::reference
+    ShadingMode mode = ShadingMode::Pixel;
+    std::optional<VertexPathReport> vertex; // vertex and compare modes
+    std::optional<CompareReport> compare;
 
     nlohmann::json to_json() const;
 };
+
+nlohmann::json to_json(const VertexPathReport& report);
+nlohmann::json to_json(const CompareReport& report);
 
 struct RenderRequest {
     bool reference = false;          // also evaluate the double reference and report the error

@@ -18,8 +18,6 @@
 namespace clshade {
 namespace {
 
-const char* name_of(Interpolator where) { return where == Interpolator::Host ? "host" : "kernel"; }
-
 // The objects' vertices as they were rasterized: generated texture coordinates may split
 // vertices, so take the same mesh the geometry did (kept in `storage` when generated).
 std::vector<VertexObject> vertex_objects(Renderer& renderer, const Scene& scene, const Geometry& geo,
@@ -55,21 +53,23 @@ Image Renderer::shade_vertex_path(const GBuffer& gbuffer, const Geometry& geo, c
         vertex_shader_.interpolate(gbuffer, geo.mesh, colours, inputs, image, request.interpolator);
     const double interp_build_ms = runtime_.build_ms() - interp_build_before;
 
-    report.mode = "vertex";
+    report.mode = ShadingMode::Vertex;
     report.shade_ms = ms_since(start) - (runtime_.build_ms() - build_before);
     report.kernel_ms = vs.kernel_ms + is.kernel_ms;
     report.pixels_covered = is.pixels_covered;
     report.pixels_invalid = 0;
     report.variant = vs.variant;
-    report.vertex = nlohmann::json{{"vertices", vs.vertices},
-                                   {"raster_ms", raster_ms},
-                                   {"vertex_prepare_ms", vs.prepare_ms},
-                                   {"vertex_kernel_ms", vs.kernel_ms},
-                                   {"vertex_ms", vs.total_ms - vertex_build_ms},
-                                   {"interpolate_ms", is.total_ms - interp_build_ms},
-                                   {"interpolator", name_of(is.where)},
-                                   {"shade_ms", report.shade_ms},
-                                   {"total_ms", raster_ms + report.shade_ms}};
+    VertexPathReport v;
+    v.vertices = vs.vertices;
+    v.raster_ms = raster_ms;
+    v.vertex_prepare_ms = vs.prepare_ms;
+    v.vertex_kernel_ms = vs.kernel_ms;
+    v.vertex_ms = vs.total_ms - vertex_build_ms;
+    v.interpolate_ms = is.total_ms - interp_build_ms;
+    v.interpolator = is.where;
+    v.shade_ms = report.shade_ms;
+    v.total_ms = raster_ms + report.shade_ms;
+    report.vertex = v;
 
     if (request.reference) {
         const auto ref_start = Clock::now();
@@ -81,7 +81,7 @@ Image Renderer::shade_vertex_path(const GBuffer& gbuffer, const Geometry& geo, c
             vertex_shader_.interpolate(gbuffer, geo.mesh, colours, inputs, floats, request.interpolator);
         const ReferenceVertexColours ref_colours = reference_shade_vertices(objects, inputs);
         const ReferenceImage ref = reference_interpolate(gbuffer, geo.mesh, ref_colours, inputs);
-        report.reference = to_json(compare_to_reference(floats, ref, gbuffer));
+        report.reference = compare_to_reference(floats, ref, gbuffer);
         report.reference_ms = ms_since(ref_start);
     }
     return image;
@@ -117,17 +117,15 @@ void Renderer::compare_paths(const GBuffer& gbuffer, const Geometry& geo, const 
     const ImageDiff diff = diff_images(pixel_f, vertex_f, gbuffer);
     out.diff = diff_heatmap(diff);
 
-    nlohmann::json c = to_json(diff);
-    c["pixel"] = {{"raster_ms", report.raster_ms},
-                  {"shade_ms", report.shade_ms},
-                  {"kernel_ms", report.kernel_ms},
-                  {"total_ms", report.raster_ms + report.shade_ms}};
-    c["vertex"] = *vertex_report.vertex;
-    c["raster_note"] = "one rasterization (with barycentrics) serves both paths";
-    c["diff_ms"] = ms_since(diff_start);
-    if (vertex_report.reference)
-        c["vertex_reference"] = *vertex_report.reference;
-    report.mode = "compare";
+    CompareReport c;
+    c.diff = diff;
+    c.pixel_raster_ms = report.raster_ms;
+    c.pixel_shade_ms = report.shade_ms;
+    c.pixel_kernel_ms = report.kernel_ms;
+    c.vertex = *vertex_report.vertex;
+    c.diff_ms = ms_since(diff_start);
+    c.vertex_reference = vertex_report.reference;
+    report.mode = ShadingMode::Compare;
     report.vertex = vertex_report.vertex;
     report.compare = std::move(c);
 }
