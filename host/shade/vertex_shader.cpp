@@ -184,88 +184,103 @@ InterpolateStats VertexShader::interpolate(const GBuffer& g, const RasterMesh& m
     CLS_CHECK_OP(colours.count, ==, mesh.positions.size());
     InterpolateStats stats;
     out.allocate(g.width, g.height, g.stride, out.format);
-    const float* bg = inputs.frame.background;
-    const bool rgba8 = out.format == PixelFormat::Rgba8;
     // Textures are sampled on the host (the kernel does not take them).
     const SceneTextures* textures = kernel_samples_textures(inputs.textures.get()) ? inputs.textures.get() : nullptr;
     if (textures != nullptr)
         where = Interpolator::Host;
     stats.where = where;
 
-    if (where == Interpolator::Host) {
-        // The colours interleaved (RGBA per vertex): a pixel's three gathers then touch
-        // three cache lines instead of twelve.
-        interleaved_.resize(4 * colours.count);
-        for (size_t v = 0; v < colours.count; ++v) {
-            interleaved_[4 * v] = colours.r[v], interleaved_[4 * v + 1] = colours.g[v];
-            interleaved_[4 * v + 2] = colours.b[v], interleaved_[4 * v + 3] = colours.a[v];
-        }
-        const float* __restrict lit = interleaved_.data();
-        const uint32_t* __restrict triangle = g.triangle.data();
-        const uint32_t* __restrict material = g.material.data();
-        const uint32_t* __restrict indices = mesh.indices.data();
-        const float* __restrict b1 = g.b1.data();
-        const float* __restrict b2 = g.b2.data();
-        const ClsMaterial* __restrict materials = inputs.materials.data();
-        uint32_t* __restrict out8 = rgba8 ? out.rgba8.data() : nullptr;
-        float* __restrict planes[4] = {out.r.data(), out.g.data(), out.b.data(), out.a.data()};
-        const uint32_t bg8 = pack_rgba8(bg[0], bg[1], bg[2], bg[3]);
-        // Rows interleaved over the threads; each pixel written once.
-        const int threads = worker_threads();
-        std::vector<size_t> covered(threads, 0);
-        run_parallel(threads, [&](int thread) {
-            size_t count = 0;
-            for (int y = thread; y < g.height; y += threads) {
-                const size_t row = g.index(0, y);
-                for (size_t i = row; i < row + static_cast<size_t>(g.stride); ++i) {
-                    const uint32_t tri = triangle[i];
-                    float c[4];
-                    if (tri == kNoMaterial) {
-                        if (out8 != nullptr) {
-                            out8[i] = bg8;
-                        } else {
-                            for (int k = 0; k < 4; ++k)
-                                planes[k][i] = bg[k];
-                        }
-                        continue;
-                    }
-                    ++count;
-                    const uint32_t* idx = &indices[3 * static_cast<size_t>(tri)];
-                    const float* c0 = &lit[4 * static_cast<size_t>(idx[0])];
-                    const float* c1 = &lit[4 * static_cast<size_t>(idx[1])];
-                    const float* c2 = &lit[4 * static_cast<size_t>(idx[2])];
-                    const float w1 = b1[i], w2 = b2[i], w0 = 1.0f - w1 - w2;
-                    const float* ke = materials[material[i]].ke;
-                    for (int k = 0; k < 4; ++k)
-                        c[k] = w0 * c0[k] + w1 * c1[k] + w2 * c2[k];
-                    if (textures == nullptr) {
-                        for (int k = 0; k < 4; ++k)
-                            c[k] += ke[k];
-                    } else {
-                        // The classic per-vertex GLSL shader with a texture: the
-                        // interpolated lit part times texture2D at the pixel's uv.
-                        double tex[4];
-                        material_texture_colour(*textures, material[i], g.u[i], g.v[i], tex);
-                        const bool replace = replaces_colour(*textures, material[i]);
-                        for (int k = 0; k < 4; ++k)
-                            c[k] = replace ? static_cast<float>(tex[k]) : ke[k] + c[k] * static_cast<float>(tex[k]);
-                    }
+    if (where == Interpolator::Host)
+        stats.pixels_covered = interpolate_on_host(g, mesh, colours, inputs, textures, out);
+    else
+        interpolate_in_kernel(g, mesh, colours, inputs, out, stats);
+    stats.total_ms = ms_since(start);
+    return stats;
+}
+
+size_t VertexShader::interpolate_on_host(const GBuffer& g, const RasterMesh& mesh, const VertexColours& colours,
+                                         const ShadingInputs& inputs, const SceneTextures* textures, Image& out)
+{
+    const float* bg = inputs.frame.background;
+    const bool rgba8 = out.format == PixelFormat::Rgba8;
+    // The colours interleaved (RGBA per vertex): a pixel's three gathers then touch
+    // three cache lines instead of twelve.
+    interleaved_.resize(4 * colours.count);
+    for (size_t v = 0; v < colours.count; ++v) {
+        interleaved_[4 * v] = colours.r[v], interleaved_[4 * v + 1] = colours.g[v];
+        interleaved_[4 * v + 2] = colours.b[v], interleaved_[4 * v + 3] = colours.a[v];
+    }
+    const float* __restrict lit = interleaved_.data();
+    const uint32_t* __restrict triangle = g.triangle.data();
+    const uint32_t* __restrict material = g.material.data();
+    const uint32_t* __restrict indices = mesh.indices.data();
+    const float* __restrict b1 = g.b1.data();
+    const float* __restrict b2 = g.b2.data();
+    const ClsMaterial* __restrict materials = inputs.materials.data();
+    uint32_t* __restrict out8 = rgba8 ? out.rgba8.data() : nullptr;
+    float* __restrict planes[4] = {out.r.data(), out.g.data(), out.b.data(), out.a.data()};
+    const uint32_t bg8 = pack_rgba8(bg[0], bg[1], bg[2], bg[3]);
+    // Rows interleaved over the threads; each pixel written once.
+    const int threads = worker_threads();
+    std::vector<size_t> covered(threads, 0);
+    run_parallel(threads, [&](int thread) {
+        size_t count = 0;
+        for (int y = thread; y < g.height; y += threads) {
+            const size_t row = g.index(0, y);
+            for (size_t i = row; i < row + static_cast<size_t>(g.stride); ++i) {
+                const uint32_t tri = triangle[i];
+                float c[4];
+                if (tri == kNoMaterial) {
                     if (out8 != nullptr) {
-                        out8[i] = pack_rgba8(c[0], c[1], c[2], c[3]);
+                        out8[i] = bg8;
                     } else {
                         for (int k = 0; k < 4; ++k)
-                            planes[k][i] = c[k];
+                            planes[k][i] = bg[k];
                     }
+                    continue;
+                }
+                ++count;
+                const uint32_t* idx = &indices[3 * static_cast<size_t>(tri)];
+                const float* c0 = &lit[4 * static_cast<size_t>(idx[0])];
+                const float* c1 = &lit[4 * static_cast<size_t>(idx[1])];
+                const float* c2 = &lit[4 * static_cast<size_t>(idx[2])];
+                const float w1 = b1[i], w2 = b2[i], w0 = 1.0f - w1 - w2;
+                const float* ke = materials[material[i]].ke;
+                for (int k = 0; k < 4; ++k)
+                    c[k] = w0 * c0[k] + w1 * c1[k] + w2 * c2[k];
+                if (textures == nullptr) {
+                    for (int k = 0; k < 4; ++k)
+                        c[k] += ke[k];
+                } else {
+                    // The classic per-vertex GLSL shader with a texture: the
+                    // interpolated lit part times texture2D at the pixel's uv.
+                    double tex[4];
+                    material_texture_colour(*textures, material[i], g.u[i], g.v[i], tex);
+                    const bool replace = replaces_colour(*textures, material[i]);
+                    for (int k = 0; k < 4; ++k)
+                        c[k] = replace ? static_cast<float>(tex[k]) : ke[k] + c[k] * static_cast<float>(tex[k]);
+                }
+                if (out8 != nullptr) {
+                    out8[i] = pack_rgba8(c[0], c[1], c[2], c[3]);
+                } else {
+                    for (int k = 0; k < 4; ++k)
+                        planes[k][i] = c[k];
                 }
             }
-            covered[thread] = count;
-        });
-        for (size_t c : covered)
-            stats.pixels_covered += c;
-        stats.total_ms = ms_since(start);
-        return stats;
-    }
+        }
+        covered[thread] = count;
+    });
+    size_t total = 0;
+    for (size_t c : covered)
+        total += c;
+    return total;
+}
 
+void VertexShader::interpolate_in_kernel(const GBuffer& g, const RasterMesh& mesh, const VertexColours& colours,
+                                         const ShadingInputs& inputs, Image& out, InterpolateStats& stats)
+{
+    const float* bg = inputs.frame.background;
+    const bool rgba8 = out.format == PixelFormat::Rgba8;
     // The kernel: the host fills the background and lists the chunks with a covered pixel.
     fill_background(out, bg);
     pixel_chunks_.clear();
@@ -279,10 +294,8 @@ InterpolateStats VertexShader::interpolate(const GBuffer& g, const RasterMesh& m
         if (any)
             pixel_chunks_.push_back(static_cast<uint32_t>(base));
     }
-    if (pixel_chunks_.empty()) {
-        stats.total_ms = ms_since(start);
-        return stats;
-    }
+    if (pixel_chunks_.empty())
+        return;
     std::string options = lighting_options(inputs) + (rgba8 ? "" : " -DCLS_OUTPUT_FLOAT");
     cl::Kernel kernel = runtime_.kernel("shade_vertices.cl", "interpolate_colours", options);
     cl_call("running interpolate_colours", [&] {
@@ -332,8 +345,6 @@ InterpolateStats VertexShader::interpolate(const GBuffer& g, const RasterMesh& m
         stats.kernel_ms = event_ms(done);
         return 0;
     });
-    stats.total_ms = ms_since(start);
-    return stats;
 }
 
 ReferenceVertexColours reference_shade_vertices(const std::vector<VertexObject>& objects,

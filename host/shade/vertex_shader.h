@@ -93,6 +93,12 @@ public:
                                  Image& out, Interpolator where = Interpolator::Host);
 
 private:
+    // The two ways of interpolate(): returns the covered pixels / fills stats.
+    size_t interpolate_on_host(const GBuffer& g, const RasterMesh& mesh, const VertexColours& colours,
+                               const ShadingInputs& inputs, const SceneTextures* textures, Image& out);
+    void interpolate_in_kernel(const GBuffer& g, const RasterMesh& mesh, const VertexColours& colours,
+                               const ShadingInputs& inputs, Image& out, InterpolateStats& stats);
+
     OpenClRuntime& runtime_;
     std::vector<uint32_t> chunk_first_, chunk_object_, pixel_chunks_;
     AlignedVector<float> planes_[6];
