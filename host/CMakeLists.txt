@@ -1,6 +1,8 @@
 # The clshade library (everything but main) and the clshade executable.
 add_library(clshade_core STATIC
   batch.cpp
+  batch_shard.cpp
+  batch_status.cpp
   coverage.cpp
   exr_header.cpp
   gbuffer.cpp

@@ -5,11 +5,13 @@
 //                  [--mode pixel|vertex|compare]
 //   clshade shade  GB.exr SCENE.json -o OUT.png|OUT.exr [--stats STATS.json] [--reference]
 //   clshade info
-//   clshade batch  JOBS.json -o OUTDIR [--shard I/N] [--jobs-from-stdin] [--reference]
+//   clshade batch  JOBS.json -o OUTDIR [--shard I/N|slurm] [--jobs-from-stdin] [--reference]
 //                  [--device N] [--max-memory M] [--progress auto|bar|log]   (host/batch.h)
+//   clshade batch  JOBS.json -o OUTDIR --status   (host/batch_status.h)
 //
 // Exit codes: 0 success, 1 usage error, 2 bad input (batch: or any job failed), 3 OpenCL
-// device problem, 130 batch stopped by SIGINT/SIGTERM (rerun to resume).
+// device problem, 4 batch --status: some job missing, not done or duplicated, 130 batch
+// stopped by SIGINT/SIGTERM (rerun to resume).
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -18,6 +20,8 @@
 #include <nlohmann/json.hpp>
 
 #include "host/batch.h"
+#include "host/batch_shard.h"
+#include "host/batch_status.h"
 #include "host/errors.h"
 #include "host/image.h"
 #include "host/renderer.h"
@@ -304,17 +308,23 @@ int run_info()
 
 struct BatchCommand {
     std::string jobs, out_dir, shard, max_memory = "8G", progress = "auto";
-    bool jobs_from_stdin = false, reference = false;
+    bool jobs_from_stdin = false, reference = false, status = false;
     int device = -1;
 };
 
 int run_batch_command(const BatchCommand& c)
 {
+    if (c.status) {
+        const JobFile jobs = load_job_file(c.jobs, c.jobs_from_stdin ? &std::cin : nullptr);
+        const BatchStatus status = batch_status(jobs, c.out_dir);
+        std::fputs(format_batch_status(status, jobs).c_str(), stdout);
+        return status.complete() ? 0 : 4;
+    }
     BatchOptions options;
     options.jobs_file = c.jobs;
     options.out_dir = c.out_dir;
     if (!c.shard.empty())
-        parse_shard(c.shard, options.shard_index, options.shard_count);
+        parse_shard_option(c.shard, options.shard_index, options.shard_count);
     options.jobs_from_stdin = c.jobs_from_stdin;
     options.reference = c.reference;
     options.device = c.device;
@@ -373,7 +383,14 @@ int main(int argc, char** argv)
     CLI::App* batch = app.add_subcommand("batch", "Render the jobs of a job file (variations of a scene)");
     batch->add_option("jobs", batch_options.jobs, "Job file (JSON, see host/batch.h)")->required();
     batch->add_option("-o,--output", batch_options.out_dir, "Output folder (images and manifest)")->required();
-    batch->add_option("--shard", batch_options.shard, "Run every N-th job starting at I (I/N, 0 <= I < N)");
+    CLI::Option* shard_option = batch->add_option(
+        "--shard", batch_options.shard,
+        "Run every N-th job starting at I (I/N, 0 <= I < N), or `slurm`: I and N from the Slurm job "
+        "array's task id, first id, step and task count");
+    batch->add_flag("--status", batch_options.status,
+                    "Render nothing: report the jobs that OUTDIR's manifests (all shards) lack, record as "
+                    "failed or list twice; exit 0 when every job ran once, 4 otherwise")
+        ->excludes(shard_option);
     batch->add_flag("--jobs-from-stdin", batch_options.jobs_from_stdin,
                     "Also read jobs from standard input, one JSON object a line");
     batch->add_flag("--reference", batch_options.reference,

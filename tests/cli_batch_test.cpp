@@ -409,5 +409,102 @@ TEST(BatchCli, MaxMemoryRefusesLargeJobsAndMeshesBeforeAllocating)
     }
 }
 
+// --status over the shards of a batch: missing shards, then complete, then a second
+// sharding of the same folder (every job of it duplicated), a failed job and a lost output.
+TEST(BatchCli, StatusListsMissingFailedAndDuplicatedJobsAndExitsZeroOnlyWhenEachRanOnce)
+{
+    const int n = 10;
+    json jobs = light_jobs(n);
+    BatchDir b = make_batch(base_scene("sphere.obj"), jobs);
+    std::string output;
+    for (int shard : {0, 1})
+        ASSERT_EQ(test::run_command(batch_command(b, "--shard " + std::to_string(shard) + "/3"), &output), 0)
+            << output;
+    // Shard 2/3 (jobs 2, 5, 8) never ran.
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 4) << output;
+    EXPECT_NE(output.find("10 jobs: 7 done once, 3 missing, 0 not done, 0 duplicated (2 manifests): INCOMPLETE"),
+              std::string::npos)
+        << output;
+    for (int job : {2, 5, 8})
+        EXPECT_NE(output.find("missing jobs[" + std::to_string(job) + "] light" + std::to_string(job) +
+                              ".png (shard 2/3)"),
+                  std::string::npos)
+            << output;
+    EXPECT_EQ(output.find("missing jobs[0]"), std::string::npos) << output;
+
+    ASSERT_EQ(test::run_command(batch_command(b, "--shard 2/3"), &output), 0) << output;
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 0) << output;
+    EXPECT_NE(output.find("10 jobs: 10 done once, 0 missing, 0 not done, 0 duplicated (3 manifests): complete"),
+              std::string::npos)
+        << output;
+
+    // Shard 0/2 of a second sharding reruns jobs 0, 2, 4, 6, 8 into manifest-0-of-2.jsonl.
+    ASSERT_EQ(test::run_command(batch_command(b, "--shard 0/2"), &output), 0) << output;
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 4) << output;
+    EXPECT_NE(output.find("10 jobs: 5 done once, 0 missing, 0 not done, 5 duplicated (4 manifests)"),
+              std::string::npos)
+        << output;
+    EXPECT_NE(output.find("duplicated jobs[4] light4.png: 2 rows: manifest-0-of-2.jsonl (done), "
+                          "manifest-1-of-3.jsonl (done)"),
+              std::string::npos)
+        << output;
+    fs::remove(b.out / "manifest-0-of-2.jsonl");
+
+    // A lost output, and a job that fails (its mesh is missing) in shard 1/3's rerun.
+    fs::remove(b.out / "light3.png");
+    jobs[7]["set"]["objects.0.mesh"] = "missing.obj";
+    test::write_file(b.jobs, json({{"scene", "base.json"}, {"jobs", jobs}}).dump(2));
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 4) << output;
+    EXPECT_NE(output.find("not done jobs[3] light3.png: manifest-0-of-3.jsonl: its output is not there"),
+              std::string::npos)
+        << output;
+    EXPECT_EQ(test::run_command(batch_command(b, "--shard 1/3"), &output), 2) << output;
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 4) << output;
+    EXPECT_NE(output.find("10 jobs: 8 done once, 0 missing, 2 not done, 0 duplicated"), std::string::npos) << output;
+    EXPECT_NE(output.find("not done jobs[7] light7.png: manifest-1-of-3.jsonl: status \"failed\": "),
+              std::string::npos)
+        << output;
+    EXPECT_NE(output.find("missing.obj"), std::string::npos) << output;
+
+    // --status renders nothing and needs the folder to be there.
+    EXPECT_EQ(test::run_command(batch_command(b, "--status --shard 0/3"), &output), 1) << output;
+    fs::remove_all(b.out);
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 2) << output;
+    EXPECT_NE(output.find("no such folder"), std::string::npos) << output;
+}
+
+// The environment of a task of `sbatch --array=SPEC` as Slurm 22.05 sets it.
+std::string slurm_task(long id, long min, long max, long step, long count)
+{
+    return "env SLURM_ARRAY_TASK_ID=" + std::to_string(id) + " SLURM_ARRAY_TASK_MIN=" + std::to_string(min) +
+           " SLURM_ARRAY_TASK_MAX=" + std::to_string(max) + " SLURM_ARRAY_TASK_STEP=" + std::to_string(step) +
+           " SLURM_ARRAY_TASK_COUNT=" + std::to_string(count) + " ";
+}
+
+// --array=0-6:2: tasks 0, 2, 4 and 6 are shards 0/4 to 3/4 and together run every job once.
+TEST(BatchCli, SlurmShardsOfASteppedArrayRunEveryJobOnce)
+{
+    const int n = 9;
+    BatchDir b = make_batch(base_scene("sphere.obj"), light_jobs(n));
+    std::string output;
+    for (long id : {0, 2, 4, 6}) {
+        ASSERT_EQ(test::run_command(slurm_task(id, 0, 6, 2, 4) + batch_command(b, "--shard slurm"), &output), 0)
+            << output;
+        const int shard = static_cast<int>(id / 2);
+        EXPECT_NE(output.find("in shard " + std::to_string(shard) + "/4 (of 9)"), std::string::npos) << output;
+        for (const json& row : read_rows(b.out / ("manifest-" + std::to_string(shard) + "-of-4.jsonl")))
+            EXPECT_EQ(row["job"].get<int>() % 4, shard) << row.dump();
+    }
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 0) << output;
+    EXPECT_NE(output.find("9 jobs: 9 done once"), std::string::npos) << output;
+
+    // --array=1,5,9: Slurm reports STEP 1, which does not reach MAX 9 in 3 tasks.
+    EXPECT_EQ(test::run_command(slurm_task(5, 1, 9, 1, 3) + batch_command(b, "--shard slurm"), &output), 2)
+        << output;
+    EXPECT_NE(output.find("--shard slurm: the array's task ids are not evenly spaced"), std::string::npos) << output;
+    EXPECT_EQ(test::run_command(batch_command(b, "--shard slurm"), &output), 2) << output;
+    EXPECT_NE(output.find("SLURM_ARRAY_TASK_ID is not set"), std::string::npos) << output;
+}
+
 } // namespace
 } // namespace clshade
