@@ -25,12 +25,19 @@ struct SeenRow {
 
 BatchStatus batch_status(const JobFile& jobs, const std::filesystem::path& out_dir)
 {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(out_dir, ec))
-        throw input_error("-o: \"", out_dir.string(), "\": no such folder, expected the output folder of a batch");
-
     BatchStatus status;
     status.jobs = jobs.jobs.size();
+    std::error_code ec;
+    if (!std::filesystem::exists(out_dir, ec) && !ec) {
+        // No task got as far as creating it: nothing ran.
+        status.out_dir_missing = true;
+        for (size_t j = 0; j < status.jobs; ++j)
+            status.missing.push_back({j, ""});
+        return status;
+    }
+    if (!std::filesystem::is_directory(out_dir, ec))
+        throw input_error("-o: \"", out_dir.string(), "\": not a folder, expected the output folder of a batch");
+
     // The names run_batch gives its manifests (manifest_name), not temporaries or copies.
     const std::regex shard_name(R"(manifest-(\d+)-of-(\d+)\.jsonl)");
     std::set<int> shard_counts;
@@ -122,7 +129,10 @@ std::string format_batch_status(const BatchStatus& status, const JobFile& jobs, 
         << status.duplicated.size() << " duplicated";
     if (status.unknown_rows > 0)
         out << ", " << status.unknown_rows << " rows for jobs the job file does not have";
-    out << " (" << status.manifests.size() << (status.manifests.size() == 1 ? " manifest" : " manifests");
+    if (status.out_dir_missing)
+        out << " (no output folder: nothing ran";
+    else
+        out << " (" << status.manifests.size() << (status.manifests.size() == 1 ? " manifest" : " manifests");
     if (status.unreadable_lines > 0)
         out << ", " << status.unreadable_lines << " unreadable lines skipped";
     out << ")" << (status.complete() ? ": complete" : ": INCOMPLETE") << "\n";

@@ -8,7 +8,8 @@
 //              job file changed), or whose output is gone or has another size
 //   duplicated rows in more than one place: two shardings of the same folder (e.g. an
 //              array rerun with another task count) or two runs of one shard at once
-// Rows for job indices the job file does not have are counted as unknown. The batch is
+// Rows for job indices the job file does not have are counted as unknown. An OUTDIR that
+// does not exist means that nothing ran (every task refused its shard, say): all missing. The batch is
 // complete when every job is done and nothing else is reported. The resolved scene is
 // not compared (a rerun does that, and reruns a job whose parameters changed).
 #pragma once
@@ -34,6 +35,7 @@ struct BatchStatus {
     size_t unknown_rows = 0;  // rows whose job index is not in the job file
     size_t unreadable_lines = 0; // lines that are not rows (cut short by a killed run)
     int shard_count = 0; // the N of the shard manifests when they all share one, else 0
+    bool out_dir_missing = false; // OUTDIR does not exist: every job is missing
     bool complete() const
     {
         return done == jobs && missing.empty() && not_done.empty() && duplicated.empty() && unknown_rows == 0;
@@ -41,7 +43,7 @@ struct BatchStatus {
 };
 
 // The status of `jobs` in `out_dir` (see the top of this file). Throws InputError when
-// out_dir is not a readable folder.
+// out_dir is there but not a readable folder.
 BatchStatus batch_status(const JobFile& jobs, const std::filesystem::path& out_dir);
 
 // The report: a summary line, then one line per job that is not done (at most

@@ -466,11 +466,17 @@ TEST(BatchCli, StatusListsMissingFailedAndDuplicatedJobsAndExitsZeroOnlyWhenEach
         << output;
     EXPECT_NE(output.find("missing.obj"), std::string::npos) << output;
 
-    // --status renders nothing and needs the folder to be there.
+    // --shard has no meaning with --status; no output folder: nothing ran; a file: refused.
     EXPECT_EQ(test::run_command(batch_command(b, "--status --shard 0/3"), &output), 1) << output;
     fs::remove_all(b.out);
+    EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 4) << output;
+    EXPECT_NE(output.find("10 jobs: 0 done once, 10 missing, 0 not done, 0 duplicated (no output folder: nothing "
+                          "ran): INCOMPLETE"),
+              std::string::npos)
+        << output;
+    test::write_file(b.out, "not a folder");
     EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 2) << output;
-    EXPECT_NE(output.find("no such folder"), std::string::npos) << output;
+    EXPECT_NE(output.find("not a folder, expected the output folder of a batch"), std::string::npos) << output;
 }
 
 // The environment of a task of `sbatch --array=SPEC` as Slurm 22.05 sets it.
