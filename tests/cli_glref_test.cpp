@@ -10,6 +10,12 @@
 // 100 %; at 1280x720 see bench/glref/README.md.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "host/image_compare.h"
 #include "tests/test_support.h"
 
@@ -158,6 +164,99 @@ TEST(OpenGLAgreement, MaskedMatchesLlvmpipeOnSpot)
     const ImageAgreement unmasked = compare_rgba8_files(dir / "unmasked.png", dir / "unmasked.png", 0x00000000u, 2);
     std::cout << "[masked] covered " << a.covered_a << " of the unmasked " << unmasked.covered_a << " pixels\n";
     EXPECT_LT(a.covered_a, 0.95 * unmasked.covered_a);
+}
+
+// `text` with the first occurrence of `from` replaced by `to` (which must occur).
+std::string with(std::string text, const std::string& from, const std::string& to)
+{
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos)
+        text.replace(at, from.size(), to);
+    return text;
+}
+
+// Shininess 0: the specular power is exactly 1 everywhere, also where R.V <= 0 (clshade's
+// README and kernels/shading_model.h). Ks is small so that the constant term does not
+// saturate the colours. When glref used R.V instead of 1, 92 % of the pixels of this scene
+// differed by more than 2/255 (up to 24/255); now 100 % agree within 1/255.
+TEST(OpenGLAgreement, ShininessZeroGivesPowerOneEverywhereInBoth)
+{
+    ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
+    const auto dir = temp_dir();
+    for (const char* mode : {"pixel", "vertex"}) {
+        const std::string text = with(with(scene_text(mode, ""), R"("shininess": 40)", R"("shininess": 0)"),
+                                      R"("Ks": [0.6, 0.6, 0.6, 0])", R"("Ks": [0.15, 0.1, 0.05, 0])");
+        ImageAgreement a = render_both(dir, std::string("shininess0-") + mode, mode, text, 0xFF000000u);
+        EXPECT_GT(a.covered_both, 20000u);
+        EXPECT_GE(a.fraction_within(), kMinWithin) << mode;
+        EXPECT_LE(a.fraction_coverage_mismatch(), kMaxCoverageMismatch) << mode;
+    }
+}
+
+// A light's range: beyond it the light adds no diffuse or specular (its ambient stays). The
+// point light is 5.4 from the cow's centre, so a range of 5.4 cuts through it; that the
+// range removed light is checked on the OpenGL image against the one without it (measured:
+// 28 % of the pixels differ by more than 2/255, which is what glref got wrong when it
+// ignored the key).
+TEST(OpenGLAgreement, LightRangeMatchesLlvmpipeOnSpot)
+{
+    ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
+    const auto dir = temp_dir();
+    const std::string ranged =
+        with(scene_text("pixel", ""), R"("attenuation": [1, 0.05, 0.02]})", R"("attenuation": [1, 0.05, 0.02], "range": 5.4})");
+    ImageAgreement a = render_both(dir, "range", "pixel", ranged, 0xFF000000u);
+    EXPECT_GT(a.covered_both, 20000u);
+    EXPECT_GE(a.fraction_within(), kMinWithin);
+    EXPECT_LE(a.fraction_coverage_mismatch(), kMaxCoverageMismatch);
+
+    auto scene = write_file(dir / "unranged.json", scene_text("pixel", ""));
+    std::string out;
+    ASSERT_EQ(run_command(glref_binary() + " " + scene.string() + " -o " + (dir / "unranged.png").string(), &out), 0)
+        << out;
+    const ImageAgreement effect = compare_rgba8_files(dir / "range.gl.png", dir / "unranged.png", 0xFF000000u, 2);
+    std::cout << "[range] " << effect.summary() << "\n";
+    EXPECT_LT(effect.fraction_within(), 0.9) << "the range changed too few pixels to test it";
+    EXPECT_GT(effect.fraction_within(), 0.1) << "the range should cut through the cow, not darken all of it";
+}
+
+// glref implements only part of the scene format: anything else is refused (exit 1) with
+// the key named, rather than drawn as another scene than clshade's.
+TEST(OpenGLAgreement, GlrefRefusesSceneKeysItDoesNotImplement)
+{
+    ASSERT_FALSE(glref_binary().empty()) << "clshade-glref is built with CLSHADE_GLREF=ON";
+    const auto dir = temp_dir();
+    const std::string base = scene_text("pixel", "");
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {with(base, R"("fovy_deg": 40)", R"("fovy_deg": 40, "zoom": 2)"),
+         "camera.zoom: unknown or unsupported key, clshade-glref implements: eye, target, up, fovy_deg, near, far"},
+        {with(base, R"("specular": [1, 1, 1, 0])", R"("specular": [1, 1, 1, 0], "colour": [1, 0, 0, 0])"),
+         "lights[0].colour: unknown or unsupported key"},
+        {with(base, R"("shininess": 40)", R"("shininess": 40, "roughness": 0.5)"),
+         "materials[0].roughness: unknown or unsupported key"},
+        {with(base, R"("shading": {)", R"("light_cutoff": 0.01, "shading": {)"),
+         "light_cutoff: got 0.01, clshade-glref implements only 0"},
+        {with(base, R"("shading": {)", R"("lighting": "pbr", "shading": {)"), "lighting: unknown or unsupported key"},
+        {with(base, R"("mode": "pixel")", R"("mode": "compare")"), "shading.mode: expected \"pixel\" or \"vertex\""},
+        {with(base, R"("attenuation": [1, 0.05, 0.02]})", R"("attenuation": [1, 0.05, 0.02], "range": -1})"),
+         "lights[0].range: expected a number >= 0"},
+    };
+    for (size_t k = 0; k < cases.size(); ++k) {
+        auto scene = write_file(dir / ("bad" + std::to_string(k) + ".json"), cases[k].first);
+        const auto png = dir / ("bad" + std::to_string(k) + ".png");
+        std::string out;
+        EXPECT_EQ(run_command(glref_binary() + " " + scene.string() + " -o " + png.string(), &out), 1) << out;
+        EXPECT_NE(out.find(cases[k].second), std::string::npos) << out;
+        EXPECT_FALSE(std::filesystem::exists(png));
+    }
+    // What it accepts of the format: light_cutoff 0, shading.space world (the same model in
+    // other coordinates), precision and power (clshade's arithmetic).
+    auto scene = write_file(dir / "accepted.json",
+                            with(base, R"("shading": {)",
+                                 R"("light_cutoff": 0, "shading": {"space": "world", "precision": "fast", "power": "naive", )"));
+    std::string out;
+    EXPECT_EQ(run_command(glref_binary() + " " + scene.string() + " -o " + (dir / "accepted.png").string(), &out), 0)
+        << out;
 }
 
 } // namespace

@@ -80,8 +80,8 @@ struct Error : std::runtime_error {
     X(DrawElements) X(CreateShader) X(ShaderSource) X(CompileShader) X(GetShaderiv)                \
     X(GetShaderInfoLog) X(DeleteShader) X(CreateProgram) X(AttachShader) X(BindAttribLocation)     \
     X(BindFragDataLocation) X(LinkProgram) X(GetProgramiv) X(GetProgramInfoLog) X(DeleteProgram)   \
-    X(UseProgram) X(GetUniformLocation) X(Uniform1i) X(Uniform1f) X(Uniform3fv) X(Uniform4fv)      \
-    X(UniformMatrix3fv) X(UniformMatrix4fv) X(GenVertexArrays) X(BindVertexArray)                  \
+    X(UseProgram) X(GetUniformLocation) X(Uniform1i) X(Uniform1f) X(Uniform1fv) X(Uniform3fv)      \
+    X(Uniform4fv) X(UniformMatrix3fv) X(UniformMatrix4fv) X(GenVertexArrays) X(BindVertexArray)    \
     X(DeleteVertexArrays) X(GenBuffers) X(BindBuffer) X(BufferData) X(DeleteBuffers)               \
     X(VertexAttribPointer) X(EnableVertexAttribArray) X(GenFramebuffers) X(BindFramebuffer)        \
     X(DeleteFramebuffers) X(FramebufferRenderbuffer) X(CheckFramebufferStatus)                     \
@@ -119,8 +119,9 @@ void checkGl(const char* what)
 }
 
 // ------------------------------------------------------------------------------------------------
-// Scene file. Lenient: unknown keys are ignored; missing keys take the defaults of the scene
-// format's reference example (see README.md).
+// Scene file. Strict: a key this renderer does not implement is refused (an image that
+// ignored it would not be the scene clshade renders); missing keys take the defaults of the
+// scene format's reference example (see README.md).
 // ------------------------------------------------------------------------------------------------
 constexpr int kMaxLights = 16;
 
@@ -129,6 +130,7 @@ struct Light {
     bool worldSpace = false;         // "space": "world" (else "view")
     glm::dvec4 ambient{0.1, 0.1, 0.1, 1}, diffuse{1, 1, 1, 1}, specular{1, 1, 1, 1};
     glm::dvec3 attenuation{1, 0, 0}; // kc, kl, kq
+    double range = -1;               // "range": attenuated terms are 0 beyond it; < 0: none
 };
 
 // Texture fields, as clshade's README documents them. Map paths are resolved against the
@@ -169,7 +171,29 @@ struct Scene {
     std::optional<Camera> camera; // absent: frame the objects
     std::vector<Light> lights;
     std::vector<Object> objects;
+    std::string mode = "pixel"; // "shading.mode": the default of --mode
 };
+
+// Refuses any key of `obj` not in `known`: clshade's scene format has more fields than this
+// renderer implements (light_cutoff != 0, generated UVs), and a misspelt key is an error
+// there too.
+void checkKeys(const json& obj, const std::string& where, std::initializer_list<const char*> known)
+{
+    if (!obj.is_object())
+        throw Error(where + ": expected a JSON object, got " + obj.dump());
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+        bool found = false;
+        for (const char* k : known)
+            found = found || it.key() == k;
+        if (!found) {
+            std::string list;
+            for (const char* k : known)
+                list += std::string(list.empty() ? "" : ", ") + k;
+            throw Error((where.empty() ? "" : where + ".") + it.key() +
+                        ": unknown or unsupported key, clshade-glref implements: " + list);
+        }
+    }
+}
 
 // Reads `n` numbers (n = 3 or 4) at obj[key]; a 3-vector given for a 4-vector keeps def.w.
 glm::dvec4 readVec(const json& obj, const char* key, glm::dvec4 def, const std::string& where, int n = 4)
@@ -214,6 +238,7 @@ std::string readString(const json& obj, const char* key, const std::string& def,
 // "scale": s or [sx,sy,sz]}.
 glm::dmat4 readTransform(const json& t, const std::string& where)
 {
+    checkKeys(t, where, {"translate", "rotate", "scale"});
     glm::dvec3 translate = readVec3(t, "translate", {0, 0, 0}, where);
     glm::dvec4 rotate = readVec(t, "rotate", {0, 0, 1, 0}, where);
     glm::dvec3 scale{1, 1, 1};
@@ -242,6 +267,9 @@ bool readChoice(const json& j, const char* key, const char* first, const char* s
 
 Material readMaterial(const json& j, const std::string& where, const fs::path& folder)
 {
+    checkKeys(j, where,
+              {"name", "Ke", "Ka", "Kd", "Ks", "shininess", "base_map", "second_map", "mask_map", "combine",
+               "mask_threshold", "texture_mode", "wrap", "filter", "uv"});
     Material m;
     m.name = readString(j, "name", "", where);
     m.Ke = readVec(j, "Ke", m.Ke, where);
@@ -290,15 +318,18 @@ Scene loadScene(const fs::path& file)
     if (!j.is_object())
         throw Error(file.string() + ": the top level must be a JSON object");
 
+    checkKeys(j, "", {"image", "camera", "lights", "materials", "objects", "shading", "light_cutoff"});
     Scene s;
     if (j.contains("image")) {
         const json& im = j["image"];
+        checkKeys(im, "image", {"width", "height", "background"});
         s.width = int(readNumber(im, "width", s.width, "image"));
         s.height = int(readNumber(im, "height", s.height, "image"));
         s.background = readVec(im, "background", s.background, "image");
     }
     if (j.contains("camera")) {
         const json& c = j["camera"];
+        checkKeys(c, "camera", {"eye", "target", "up", "fovy_deg", "near", "far"});
         Camera cam;
         cam.eye = readVec3(c, "eye", cam.eye, "camera");
         cam.target = readVec3(c, "target", cam.target, "camera");
@@ -321,6 +352,7 @@ Scene loadScene(const fs::path& file)
         }
         for (size_t i = 0; i < ls.size(); ++i) {
             std::string where = "lights[" + std::to_string(i) + "]";
+            checkKeys(ls[i], where, {"position", "space", "ambient", "diffuse", "specular", "attenuation", "range"});
             Light l;
             l.position = readVec(ls[i], "position", l.position, where);
             std::string space = readString(ls[i], "space", "view", where);
@@ -332,6 +364,10 @@ Scene loadScene(const fs::path& file)
             l.diffuse = readVec(ls[i], "diffuse", l.diffuse, where);
             l.specular = readVec(ls[i], "specular", l.specular, where);
             l.attenuation = readVec3(ls[i], "attenuation", l.attenuation, where);
+            l.range = readNumber(ls[i], "range", l.range, where);
+            if (ls[i].contains("range") && !(l.range >= 0)) {
+                throw Error(where + ".range: expected a number >= 0, got " + ls[i]["range"].dump());
+            }
             s.lights.push_back(l);
         }
     }
@@ -355,6 +391,7 @@ Scene loadScene(const fs::path& file)
     for (size_t i = 0; i < j["objects"].size(); ++i) {
         const json& o = j["objects"][i];
         std::string where = "objects[" + std::to_string(i) + "]";
+        checkKeys(o, where, {"mesh", "material", "cull", "transform"});
         Object obj;
         std::string mesh = readString(o, "mesh", "", where);
         if (mesh.empty())
@@ -373,6 +410,30 @@ Scene loadScene(const fs::path& file)
         std::string cull = readString(o, "cull", "none", where);
         obj.cull = cull == "back" ? Cull::Back : cull == "front" ? Cull::Front : Cull::None;
         s.objects.push_back(obj);
+    }
+
+    // Shading: space "world" is the same model in other coordinates (clshade's README: the
+    // two agree to float rounding), so it is drawn in view space like "view". precision and
+    // power choose clshade's arithmetic, not the model: this renderer always uses GL floats
+    // and the built-in pow. mode is the default of --mode.
+    if (j.contains("shading")) {
+        const json& sh = j["shading"];
+        checkKeys(sh, "shading", {"space", "mode", "precision", "power"});
+        readChoice(sh, "space", "view", "world", "shading");
+        s.mode = readString(sh, "mode", "pixel", "shading");
+        if (s.mode != "pixel" && s.mode != "vertex") {
+            throw Error("shading.mode: expected \"pixel\" or \"vertex\", got \"" + s.mode + "\"");
+        }
+        const std::string precision = readString(sh, "precision", "precise", "shading");
+        if (precision != "precise" && precision != "fast" && precision != "double") {
+            throw Error("shading.precision: expected \"precise\", \"fast\" or \"double\", got \"" + precision +
+                        "\"");
+        }
+        readChoice(sh, "power", "stable", "naive", "shading");
+    }
+    // The cutoff skips lights whose contribution is small: not implemented, only 0 (exact).
+    if (readNumber(j, "light_cutoff", 0, "scene") != 0) {
+        throw Error("light_cutoff: got " + j["light_cutoff"].dump() + ", clshade-glref implements only 0 (every light)");
     }
     return s;
 }
@@ -615,6 +676,7 @@ uniform vec4 uLightAmbient[MAX_LIGHTS];
 uniform vec4 uLightDiffuse[MAX_LIGHTS];
 uniform vec4 uLightSpecular[MAX_LIGHTS];
 uniform vec3 uLightAtten[MAX_LIGHTS];  // kc, kl, kq
+uniform float uLightRange[MAX_LIGHTS]; // point lights: no diffuse or specular beyond it; < 0: none
 uniform vec4 uKe, uKa, uKd, uKs;
 uniform float uShininess;
 
@@ -633,10 +695,13 @@ vec4 addLights(vec4 colour, vec3 P, vec3 n) {
       L = normalize(uLightPos[i].xyz - P);
       float d = length(uLightPos[i].xyz - P);
       att = 1.0 / (uLightAtten[i].x + uLightAtten[i].y * d + uLightAtten[i].z * d * d);
+      if (uLightRange[i] >= 0.0 && d > uLightRange[i])
+        att = 0.0;
     }
     vec3 R = reflect(-L, N);
     float rv = max(dot(R, V), 0.0);
-    float spec = uShininess > 0.0 ? pow(rv, uShininess) : rv;
+    // Shininess 0 gives power 1 everywhere, also where R.V <= 0 (clshade's 0^0 = 1).
+    float spec = uShininess > 0.0 ? pow(rv, uShininess) : 1.0;
     colour += uKa * uLightAmbient[i]
             + att * (uKd * uLightDiffuse[i] * max(dot(N, L), 0.0) + uKs * uLightSpecular[i] * spec);
   }
@@ -1094,7 +1159,9 @@ void setLights(GLuint prog, const std::vector<Light>& lights, const glm::dmat4& 
 {
     std::vector<glm::vec4> pos, amb, dif, spe;
     std::vector<glm::vec3> att;
+    std::vector<GLfloat> range;
     for (const Light& l : lights) {
+        range.push_back(GLfloat(l.range));
         pos.push_back(glm::vec4(l.worldSpace ? view * l.position : l.position));
         amb.push_back(glm::vec4(l.ambient));
         dif.push_back(glm::vec4(l.diffuse));
@@ -1110,6 +1177,7 @@ void setLights(GLuint prog, const std::vector<Light>& lights, const glm::dmat4& 
     gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightDiffuse"), n, glm::value_ptr(dif[0]));
     gl.Uniform4fv(gl.GetUniformLocation(prog, "uLightSpecular"), n, glm::value_ptr(spe[0]));
     gl.Uniform3fv(gl.GetUniformLocation(prog, "uLightAtten"), n, glm::value_ptr(att[0]));
+    gl.Uniform1fv(gl.GetUniformLocation(prog, "uLightRange"), n, range.data());
 }
 
 // The textures of one object's material, bound to units 0 (base), 1 (second), 2 (mask);
@@ -1220,13 +1288,13 @@ double median(std::vector<double> v)
 
 int run(int argc, char** argv)
 {
-    std::string scenePath, outPath, size, mode = "pixel", timeJson;
+    std::string scenePath, outPath, size, mode, timeJson;
     int repeat = 1;
     CLI::App app{"clshade-glref: render a clshade scene with OpenGL (Mesa llvmpipe, OSMesa)"};
     app.add_option("scene", scenePath, "scene file (JSON)")->required()->check(CLI::ExistingFile);
     app.add_option("-o,--output", outPath, "output image (8-bit RGBA PNG)")->required();
     app.add_option("--size", size, "image size WxH, overrides image.width/height");
-    app.add_option("--mode", mode, "lighting per pixel (Phong) or per vertex (Gouraud)")
+    app.add_option("--mode", mode, "lighting per pixel (Phong) or per vertex (Gouraud); default: shading.mode")
         ->check(CLI::IsMember({"pixel", "vertex"}));
     app.add_option("--repeat", repeat, "render N times, timing each")->check(CLI::PositiveNumber);
     app.add_option("--time-json", timeJson, "write the timings to this JSON file");
@@ -1237,6 +1305,8 @@ int run(int argc, char** argv)
     }
 
     Scene scene = loadScene(scenePath);
+    if (mode.empty())
+        mode = scene.mode;
     if (!size.empty()) {
         int w = 0, h = 0;
         char extra = 0;
