@@ -3,9 +3,10 @@
 #
 #   bash build.sh demo   install what is missing, build, render meshes/demo.json to demo.png
 #   bash build.sh test   install what is missing, build, run the whole test suite: the unit,
-#                        kernel, CLI and OpenGL-agreement tests, the same suite under
-#                        AddressSanitizer + UndefinedBehaviorSanitizer, and the fuzzers for a
-#                        bounded time each
+#                        kernel, CLI and OpenGL-agreement tests, the Slurm recipe on a real
+#                        Slurm on this machine, the same suite under AddressSanitizer +
+#                        UndefinedBehaviorSanitizer, and the fuzzers (a fixed number of runs
+#                        from a fixed seed each: the same verdict on any machine)
 #   bash build.sh build  install and build only (build/host/clshade)
 #   bash build.sh bench  install, build and run the benchmark (see bench/README.md)
 set -euo pipefail
@@ -22,6 +23,8 @@ packages=(
   libosmesa6-dev libgl-dev
   clang libclang-rt-14-dev
   gnuplot-nox
+  # tests/slurm/run_slurm_test.sh: a one-node Slurm (slurmctld, slurmd) with munge, and jq.
+  slurm-wlm munge jq
 )
 
 install_packages() {
@@ -64,10 +67,13 @@ case "${1:-}" in
     echo "build.sh: unit, kernel, CLI and agreement tests"
     (cd build && ctest --output-on-failure -j2)
     stage_done "the tests"
+    echo "build.sh: the Slurm recipe on a real Slurm (tests/slurm/run_slurm_test.sh)"
+    bash tests/slurm/run_slurm_test.sh
+    stage_done "the Slurm test"
     echo "build.sh: the tests again under AddressSanitizer + UndefinedBehaviorSanitizer (clang)"
     sh tests/run_sanitizers.sh
     stage_done "the sanitizer build and tests"
-    echo "build.sh: fuzzers, ${CLSHADE_FUZZ_SECONDS:-30} s each"
+    echo "build.sh: fuzzers, CI mode (fuzz/run_fuzzers.sh: fixed seed and number of runs)"
     sh fuzz/run_fuzzers.sh
     stage_done "the fuzzers"
     ;;
