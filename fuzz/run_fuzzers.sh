@@ -104,10 +104,11 @@ run_one() {
   else
     corpus="$BUILD/fuzz-corpus/$target"
     mkdir -p "$corpus"
+    seeds="$ROOT/fuzz/corpus/$target"
+    [ -d "$regressions" ] && seeds="$seeds $regressions"
     # shellcheck disable=SC2086
     "$BUILD/fuzz/$target" -max_total_time="${CLSHADE_FUZZ_SECONDS:-600}" -seed="${CLSHADE_FUZZ_SEED:-0}" \
-      $common -artifact_prefix="$artifacts/" ${CLSHADE_FUZZ_ARGS:-} "$corpus" "$ROOT/fuzz/corpus/$target" \
-      $( [ -d "$regressions" ] && echo "$regressions") \
+      $common -artifact_prefix="$artifacts/" ${CLSHADE_FUZZ_ARGS:-} "$corpus" $seeds \
       >>"$log" 2>&1 || result="FAILED (see $log and $artifacts/)"
   fi
   executed=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
