@@ -16,11 +16,7 @@ namespace clshade::fuzz {
 inline std::filesystem::path input_file(const uint8_t* data, size_t size, const std::string& extension)
 {
     static const std::filesystem::path dir = [] {
-        // The pid at a fixed width: the path's length (in the loaders' messages) is then the
-        // same in every run, as CI mode's repeatable runs want (fuzz/run_fuzzers.sh).
-        char name[32];
-        std::snprintf(name, sizeof name, "clshade-fuzz-%010d", static_cast<int>(getpid()));
-        auto d = std::filesystem::temp_directory_path() / name;
+        auto d = std::filesystem::temp_directory_path() / ("clshade-fuzz-" + std::to_string(getpid()));
         std::filesystem::create_directories(d);
         return d;
     }();

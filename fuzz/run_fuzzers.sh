@@ -7,18 +7,17 @@
 #   fuzz/run_fuzzers.sh [TARGET...]             CI mode (build.sh test): deterministic
 #   fuzz/run_fuzzers.sh --explore [TARGET...]   a developer's search for new inputs
 #
-# CI mode gives the same verdict on any machine: each target replays its kept regression
+# CI mode does not depend on the machine's speed: each target replays its kept regression
 # inputs (tests/data/fuzz/<target>/), then runs a fixed number of inputs (-runs, the
-# table below: about 20 to 40 s each on the 2-core development machine) from a fixed seed
-# (-seed=1), starting from its seed corpus alone (fuzz/corpus/<target>/ and the regression
-# inputs, with an output corpus emptied first). libFuzzer then makes the same mutations in
+# table below) from a fixed seed (-seed=1), starting from its seed corpus alone
+# (fuzz/corpus/<target>/ and the regression inputs, with an output corpus emptied first). libFuzzer then makes the same mutations in
 # the same order for the same code, whatever the machine's speed: no time budget
 # (-max_total_time), no corpus reloading (-reload=0), no -jobs/-workers. Its comparison
 # tracing (-use_cmp) also feeds the values the target compares back into the mutations,
 # stack addresses among them, so CI mode runs each target with address randomization off
-# (setarch -R), a fixed environment (env -i: PATH and the sanitizer options) and paths
-# relative to build-sanitize/, which make those addresses the same in every run: two runs
-# then print the same coverage, features and corpus size in the summary.
+# (setarch -R), a fixed environment (env -i: PATH, the sanitizer options, OpenImageIO on one
+# thread) and paths relative to build-sanitize/, which make those addresses the same in
+# every run. What still differs between runs is inside the targets (README, "Hard inputs").
 #
 # --explore runs each target for a time budget from a random seed, keeps what it
 # discovers in build-sanitize/fuzz-corpus/<target>/ for the next exploration, and is the
@@ -43,8 +42,9 @@ BUILD=$ROOT/build-sanitize
 JOBS=${CLSHADE_FUZZ_JOBS:-2}
 ALL="fuzz_scene fuzz_job_file fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_off fuzz_mesh_stl fuzz_gbuffer_exr"
 
-# CI mode's inputs per target, measured on the development machine (2 cores shared, two
-# targets at once; README, "Hard inputs"): about 30 s each there.
+# CI mode's inputs per target, measured on the development machine (2 cores shared with
+# other work, two targets at once; README, "Hard inputs"): 20 to 45 s each under a load of
+# about 9, 5 to 20 s under a load of 3.
 ci_runs() {
   case $1 in
     fuzz_scene) echo 40000 ;;
@@ -78,7 +78,8 @@ run_one() {
     # From build-sanitize/, with relative paths, a fixed environment and no address
     # randomization where setarch can turn it off (see the top).
     cd "$BUILD"
-    fixed="env -i PATH=/usr/bin:/bin ASAN_OPTIONS=$ASAN_OPTIONS UBSAN_OPTIONS=$UBSAN_OPTIONS"
+    # OPENIMAGEIO_THREADS=1: OpenImageIO's thread pool changes what the EXR reader's callers see.
+    fixed="env -i PATH=/usr/bin:/bin ASAN_OPTIONS=$ASAN_OPTIONS UBSAN_OPTIONS=$UBSAN_OPTIONS OPENIMAGEIO_THREADS=1"
     if setarch "$(uname -m)" -R true 2>/dev/null; then
       fixed="$fixed setarch $(uname -m) -R"
     else
