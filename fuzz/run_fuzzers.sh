@@ -10,14 +10,16 @@
 # CI mode does not depend on the machine's speed: each target replays its kept regression
 # inputs (tests/data/fuzz/<target>/), then runs a fixed number of inputs (-runs, the
 # table below) from a fixed seed (-seed=1), starting from its seed corpus alone
-# (fuzz/corpus/<target>/ and the regression inputs, with an output corpus emptied first). libFuzzer then makes the same mutations in
-# the same order for the same code, whatever the machine's speed: no time budget
-# (-max_total_time), no corpus reloading (-reload=0), no -jobs/-workers. Its comparison
+# (fuzz/corpus/<target>/ and the regression inputs, with an output corpus emptied first):
+# what libFuzzer explores then depends on its seed and the code, not on the machine's
+# speed: no time budget (-max_total_time), no corpus reloading (-reload=0), no
+# -jobs/-workers. Its comparison
 # tracing (-use_cmp) also feeds the values the target compares back into the mutations,
 # stack addresses among them, so CI mode runs each target with address randomization off
 # (setarch -R), a fixed environment (env -i: PATH, the sanitizer options, OpenImageIO on one
 # thread) and paths relative to build-sanitize/, which make those addresses the same in
-# every run. What still differs between runs is inside the targets (README, "Hard inputs").
+# every run. Two runs still part now and then, for a cause not located yet (README, "Hard
+# inputs"): the verdict no longer depends on speed, but is not yet repeatable.
 #
 # --explore runs each target for a time budget from a random seed, keeps what it
 # discovers in build-sanitize/fuzz-corpus/<target>/ for the next exploration, and is the
