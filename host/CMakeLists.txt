@@ -62,6 +62,8 @@ add_dependencies(clshade_model clshade_oiio)
 
 add_library(clshade_engine STATIC
   batch/batch.cpp
+  batch/batch_shard.cpp
+  batch/batch_status.cpp
   batch/progress.cpp
   opencl/driver_cache.cpp
   opencl/kernel_sources.cpp
