@@ -553,33 +553,24 @@ std::string manifest_name(int shard_index, int shard_count)
     return "manifest-" + std::to_string(shard_index) + "-of-" + std::to_string(shard_count) + ".jsonl";
 }
 
-BatchSummary run_batch(const BatchOptions& options)
+// A job of this shard that still has to run, and where its geometry's group starts.
+struct Planned {
+    size_t job;
+    std::string geometry; // empty when the job cannot even be resolved
+    size_t group = 0;     // the position in the plan of its geometry's first job
+};
+
+// This shard's jobs (every N-th from I) less those a previous run finished with the same
+// parameters and whose output is whole (their rows go to `kept`), ordered so that jobs
+// with the same geometry run one after another. *jobs receives the shard's job count.
+std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, const std::filesystem::path& out_dir,
+                               const std::filesystem::path& manifest, std::vector<Row>& kept, size_t* jobs)
 {
-    const auto start = Clock::now();
-    JobFile jf = load_job_file(options.jobs_file, options.jobs_from_stdin ? &std::cin : nullptr);
-    const std::filesystem::path out_dir = options.out_dir;
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (!std::filesystem::is_directory(out_dir, ec))
-        throw input_error("-o: \"", out_dir.string(), "\": cannot create the output folder");
-
-    BatchSummary summary;
-    summary.manifest = out_dir / manifest_name(options.shard_index, options.shard_count);
-
-    // This shard's jobs: every N-th from I.
     std::vector<size_t> mine;
     for (size_t i = options.shard_index; i < jf.jobs.size(); i += options.shard_count)
         mine.push_back(i);
-    summary.jobs = mine.size();
-
-    // Resume: keep the rows of jobs done with the same parameters whose output is whole.
-    const std::map<size_t, Row> old_rows = read_manifest(summary.manifest);
-    std::vector<Row> kept;
-    struct Planned {
-        size_t job;
-        std::string geometry; // empty when the job cannot even be resolved
-        size_t group = 0;     // the position in the plan of its geometry's first job
-    };
+    *jobs = mine.size();
+    const std::map<size_t, Row> old_rows = read_manifest(manifest);
     std::vector<Planned> plan;
     for (size_t i : mine) {
         const BatchJob& job = jf.jobs[i];
@@ -602,6 +593,169 @@ BatchSummary run_batch(const BatchOptions& options)
         }
         plan.push_back({i, r ? r->geometry : std::string(), 0});
     }
+
+    // Groups in order of first appearance, so each G-buffer is rasterized once and only
+    // one is alive at a time.
+    {
+        std::map<std::string, size_t> first; // geometry -> position of its first job
+        for (size_t k = 0; k < plan.size(); ++k) {
+            plan[k].group = k; // a job that cannot be resolved stays where it is
+            if (!plan[k].geometry.empty())
+                plan[k].group = first.emplace(plan[k].geometry, k).first->second;
+        }
+        std::stable_sort(plan.begin(), plan.end(),
+                         [](const Planned& a, const Planned& b) { return a.group < b.group; });
+    }
+
+    return plan;
+}
+
+// What the prepare stage remembers between jobs: the last geometry and its G-buffer.
+struct PrepareState {
+    std::string last_geometry, last_error;
+    std::shared_ptr<const Raster> last_raster;
+};
+
+// Stage 1 for one job: resolve its scene and rasterize its geometry, or share the last one.
+std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const BatchOptions& options, Renderer& renderer,
+                                  std::mutex& renderer_mutex, PrepareState& state, std::atomic<size_t>& rasterized)
+{
+    auto w = std::make_unique<Work>();
+    w->job = p.job;
+    w->started = Clock::now();
+    try {
+        ResolvedJob r = resolve_job(jf, jf.jobs[p.job], options.reference);
+        check_memory({r.scene.image.width, r.scene.image.height, r.scene.shading.mode != ShadingMode::Pixel,
+                      output_format(jf.jobs[p.job].output), false, options.reference},
+                     options.max_memory, jf.file.string() + ": " + jf.jobs[p.job].where);
+        w->hash = r.hash;
+        w->geometry = r.geometry;
+        w->full_render = r.full_render;
+        if (!r.full_render && r.geometry == state.last_geometry) {
+            if (!state.last_raster)
+                throw InputError(state.last_error); // this geometry already failed
+            w->raster = state.last_raster;
+            w->gbuffer = "reused";
+        } else if (!r.full_render) {
+            state.last_raster.reset();
+            state.last_geometry = r.geometry;
+            state.last_error = "";
+            try {
+                const auto t = Clock::now();
+                auto raster = std::make_shared<Raster>();
+                raster->gbuffer.allocate(r.scene.image.width, r.scene.image.height, false,
+                                         options.max_memory);
+                Geometry geo;
+                {
+                    std::lock_guard lock(renderer_mutex);
+                    // Meshes of earlier geometries stay cached while few.
+                    if (renderer.cached_meshes() > 8)
+                        renderer.forget_meshes();
+                    geo = renderer.geometry(r.scene);
+                }
+                rasterize(geo.mesh, geo.to_clip, raster->gbuffer, 0, nullptr, &raster->coverage);
+                raster->view = geo.view;
+                raster->triangles = geo.mesh.triangle_count();
+                w->raster_ms = ms_since(t);
+                state.last_raster = raster;
+                w->raster = raster;
+                w->gbuffer = "rasterized";
+                ++rasterized;
+            } catch (const std::exception& e) {
+                state.last_error = e.what();
+                throw;
+            }
+        }
+        w->scene = std::move(r.scene);
+    } catch (const std::bad_alloc&) {
+        w->error = "out of memory (try a smaller image size or --max-memory)";
+    } catch (const std::exception& e) {
+        w->error = e.what();
+    }
+    return w;
+}
+
+// The manifest row of a finished (or failed) job.
+Row manifest_row(const Work& w, const BatchJob& job, const BatchOptions& options, uint64_t bytes)
+{
+    Row row = {{"job", job.index},
+                {"output", job.output},
+                {"set", job.set},
+                {"status", w.error.empty() ? "done" : "failed"},
+                {"hash", w.hash},
+                {"geometry", w.geometry},
+                {"gbuffer", w.gbuffer},
+                {"raster_ms", w.raster_ms},
+                {"shade_ms", w.shade_ms},
+                {"kernel_ms", w.kernel_ms},
+                {"kernel_build_ms", w.kernel_build_ms},
+                {"write_ms", w.write_ms},
+                {"encode_ms", w.encode_ms},
+                {"total_ms", ms_since(w.started)}};
+    if (options.shard_count > 1)
+        row["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+    if (w.error.empty()) {
+        row["bytes"] = bytes;
+        row["width"] = w.report.width;
+        row["height"] = w.report.height;
+        row["pixels_covered"] = w.report.pixels_covered;
+        if (w.report.reference)
+            row["reference"] = to_json(*w.report.reference);
+    } else {
+        row["error"] = w.error;
+    }
+    return row;
+}
+
+// Stage 2 for one job: shade its G-buffer, or render it whole (compare mode and the like).
+void shade_job(Work& w, const JobFile& jf, const BatchOptions& options, Renderer& renderer, std::mutex& renderer_mutex,
+               std::atomic<size_t>& rasterized)
+{
+    if (w.error.empty()) {
+        try {
+            RenderRequest request;
+            request.reference = options.reference;
+            request.format = output_format(jf.jobs[w.job].output);
+            request.max_memory = options.max_memory;
+            const auto t = Clock::now();
+            if (w.full_render) {
+                std::lock_guard lock(renderer_mutex);
+                CompareImages extra; // compare mode: only the per-pixel image is kept
+                w.image = renderer.render(*w.scene, request, w.report, &extra);
+                w.raster_ms = w.report.raster_ms;
+                w.gbuffer = "rasterized";
+                ++rasterized;
+            } else {
+                w.image = renderer.shade_rasterized(w.raster->gbuffer, w.raster->coverage, w.raster->view,
+                                                    *w.scene, request, w.report);
+                w.report.triangles = w.raster->triangles;
+            }
+            w.shade_ms = ms_since(t) - (w.full_render ? w.raster_ms : 0) - w.report.reference_ms;
+            w.kernel_ms = w.report.kernel_ms;
+            w.kernel_build_ms = w.report.kernel_build_ms;
+        } catch (const std::bad_alloc&) {
+            w.error = "out of memory (try a smaller image size or --max-memory)";
+        } catch (const std::exception& e) {
+            w.error = e.what();
+        }
+    }
+}
+
+BatchSummary run_batch(const BatchOptions& options)
+{
+    const auto start = Clock::now();
+    JobFile jf = load_job_file(options.jobs_file, options.jobs_from_stdin ? &std::cin : nullptr);
+    const std::filesystem::path out_dir = options.out_dir;
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (!std::filesystem::is_directory(out_dir, ec))
+        throw input_error("-o: \"", out_dir.string(), "\": cannot create the output folder");
+
+    BatchSummary summary;
+    summary.manifest = out_dir / manifest_name(options.shard_index, options.shard_count);
+
+    std::vector<Row> kept;
+    std::vector<Planned> plan = plan_jobs(jf, options, out_dir, summary.manifest, kept, &summary.jobs);
     summary.skipped = kept.size();
     {
         std::string text;
@@ -617,19 +771,6 @@ BatchSummary run_batch(const BatchOptions& options)
         std::filesystem::create_directories((out_dir / outputs.back()).parent_path(), ec);
     }
     remove_stale_temporaries(out_dir, outputs);
-
-    // Jobs with the same geometry run one after another (groups in order of first
-    // appearance), so each G-buffer is rasterized once and only one is alive at a time.
-    {
-        std::map<std::string, size_t> first; // geometry -> position of its first job
-        for (size_t k = 0; k < plan.size(); ++k) {
-            plan[k].group = k; // a job that cannot be resolved stays where it is
-            if (!plan[k].geometry.empty())
-                plan[k].group = first.emplace(plan[k].geometry, k).first->second;
-        }
-        std::stable_sort(plan.begin(), plan.end(),
-                         [](const Planned& a, const Planned& b) { return a.group < b.group; });
-    }
 
     Renderer renderer(options.device);
     renderer.set_max_memory(options.max_memory);
@@ -658,63 +799,11 @@ BatchSummary run_batch(const BatchOptions& options)
 
     // Stage 1: resolve each job's scene and rasterize its geometry, or share the last one.
     std::thread preparer([&] {
-        std::string last_geometry, last_error;
-        std::shared_ptr<const Raster> last_raster;
+        PrepareState state;
         for (const Planned& p : plan) {
             if (g_stop.load())
                 break;
-            auto w = std::make_unique<Work>();
-            w->job = p.job;
-            w->started = Clock::now();
-            try {
-                ResolvedJob r = resolve_job(jf, jf.jobs[p.job], options.reference);
-                check_memory({r.scene.image.width, r.scene.image.height, r.scene.shading.mode != ShadingMode::Pixel,
-                              output_format(jf.jobs[p.job].output), false, options.reference},
-                             options.max_memory, jf.file.string() + ": " + jf.jobs[p.job].where);
-                w->hash = r.hash;
-                w->geometry = r.geometry;
-                w->full_render = r.full_render;
-                if (!r.full_render && r.geometry == last_geometry) {
-                    if (!last_raster)
-                        throw InputError(last_error); // this geometry already failed
-                    w->raster = last_raster;
-                    w->gbuffer = "reused";
-                } else if (!r.full_render) {
-                    last_raster.reset();
-                    last_geometry = r.geometry;
-                    last_error = "";
-                    try {
-                        const auto t = Clock::now();
-                        auto raster = std::make_shared<Raster>();
-                        raster->gbuffer.allocate(r.scene.image.width, r.scene.image.height, false,
-                                                 options.max_memory);
-                        Geometry geo;
-                        {
-                            std::lock_guard lock(renderer_mutex);
-                            // Meshes of earlier geometries stay cached while few.
-                            if (renderer.cached_meshes() > 8)
-                                renderer.forget_meshes();
-                            geo = renderer.geometry(r.scene);
-                        }
-                        rasterize(geo.mesh, geo.to_clip, raster->gbuffer, 0, nullptr, &raster->coverage);
-                        raster->view = geo.view;
-                        raster->triangles = geo.mesh.triangle_count();
-                        w->raster_ms = ms_since(t);
-                        last_raster = raster;
-                        w->raster = raster;
-                        w->gbuffer = "rasterized";
-                        ++rasterized;
-                    } catch (const std::exception& e) {
-                        last_error = e.what();
-                        throw;
-                    }
-                }
-                w->scene = std::move(r.scene);
-            } catch (const std::bad_alloc&) {
-                w->error = "out of memory (try a smaller image size or --max-memory)";
-            } catch (const std::exception& e) {
-                w->error = e.what();
-            }
+            std::unique_ptr<Work> w = prepare_job(jf, p, options, renderer, renderer_mutex, state, rasterized);
             if (!prepared.push(std::move(w)))
                 break;
         }
@@ -741,32 +830,7 @@ BatchSummary run_batch(const BatchOptions& options)
                 }
             }
             w.image = Image{}; // release before the next one
-            Row row = {{"job", job.index},
-                        {"output", job.output},
-                        {"set", job.set},
-                        {"status", w.error.empty() ? "done" : "failed"},
-                        {"hash", w.hash},
-                        {"geometry", w.geometry},
-                        {"gbuffer", w.gbuffer},
-                        {"raster_ms", w.raster_ms},
-                        {"shade_ms", w.shade_ms},
-                        {"kernel_ms", w.kernel_ms},
-                        {"kernel_build_ms", w.kernel_build_ms},
-                        {"write_ms", w.write_ms},
-                        {"encode_ms", w.encode_ms},
-                        {"total_ms", ms_since(w.started)}};
-            if (options.shard_count > 1)
-                row["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
-            if (w.error.empty()) {
-                row["bytes"] = bytes;
-                row["width"] = w.report.width;
-                row["height"] = w.report.height;
-                row["pixels_covered"] = w.report.pixels_covered;
-                if (w.report.reference)
-                    row["reference"] = to_json(*w.report.reference);
-            } else {
-                row["error"] = w.error;
-            }
+            const Row row = manifest_row(w, job, options, bytes);
             std::string line;
             std::lock_guard lock(report_mutex);
             try {
@@ -795,34 +859,7 @@ BatchSummary run_batch(const BatchOptions& options)
         Work& w = **item;
         if (g_stop.load())
             continue; // stopping: jobs not shaded yet are left for the rerun
-        if (w.error.empty()) {
-            try {
-                RenderRequest request;
-                request.reference = options.reference;
-                request.format = output_format(jf.jobs[w.job].output);
-                request.max_memory = options.max_memory;
-                const auto t = Clock::now();
-                if (w.full_render) {
-                    std::lock_guard lock(renderer_mutex);
-                    CompareImages extra; // compare mode: only the per-pixel image is kept
-                    w.image = renderer.render(*w.scene, request, w.report, &extra);
-                    w.raster_ms = w.report.raster_ms;
-                    w.gbuffer = "rasterized";
-                    ++rasterized;
-                } else {
-                    w.image = renderer.shade_rasterized(w.raster->gbuffer, w.raster->coverage, w.raster->view,
-                                                        *w.scene, request, w.report);
-                    w.report.triangles = w.raster->triangles;
-                }
-                w.shade_ms = ms_since(t) - (w.full_render ? w.raster_ms : 0) - w.report.reference_ms;
-                w.kernel_ms = w.report.kernel_ms;
-                w.kernel_build_ms = w.report.kernel_build_ms;
-            } catch (const std::bad_alloc&) {
-                w.error = "out of memory (try a smaller image size or --max-memory)";
-            } catch (const std::exception& e) {
-                w.error = e.what();
-            }
-        }
+        shade_job(w, jf, options, renderer, renderer_mutex, rasterized);
         w.raster.reset(); // the G-buffer goes when its last job is shaded
         w.scene.reset();
         if (!shaded.push(std::move(*item)))
