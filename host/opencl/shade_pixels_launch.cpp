@@ -22,6 +22,12 @@ cl::Buffer copied(cl::Context& context, const std::vector<T>& v)
     return cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, padded.size() * sizeof(T), padded.data());
 }
 
+// A list used in place (a per-frame list: no copy), or a padded copy when empty.
+cl::Buffer in_place_or_padded(cl::Context& context, const std::vector<uint32_t>& v)
+{
+    return v.empty() ? copied(context, v) : in_place(context, v.data(), v.size() * sizeof(uint32_t));
+}
+
 // The G-buffer's position, normal and material planes, in the kernels' order.
 void gbuffer_planes(cl::Context& context, const GBuffer& g, std::vector<cl::Buffer>& out)
 {
@@ -60,14 +66,14 @@ ShadePixelsLaunch::ShadePixelsLaunch(OpenClRuntime& runtime, cl::Kernel& kernel,
     keep_.push_back(copied(ctx, *in.materials));
     keep_.push_back(copied(ctx, *in.lights));
     gbuffer_planes(ctx, g, keep_);
-    keep_.push_back(copied(ctx, *in.chunks));
+    keep_.push_back(in_place_or_padded(ctx, *in.chunks));
     int arg = 0;
     for (cl::Buffer& b : keep_)
         kernel.setArg(arg++, b);
     kernel.setArg(arg++, static_cast<cl_uint>(chunk_count_));
-    keep_.push_back(copied(ctx, *in.tile_offsets));
+    keep_.push_back(in_place_or_padded(ctx, *in.tile_offsets));
     kernel.setArg(arg++, keep_.back());
-    keep_.push_back(copied(ctx, *in.tile_lights));
+    keep_.push_back(in_place_or_padded(ctx, *in.tile_lights));
     kernel.setArg(arg++, keep_.back());
     const cl_uint zero = 0;
     invalid_ = cl::Buffer(ctx, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, sizeof zero, const_cast<cl_uint*>(&zero));
