@@ -35,6 +35,7 @@ add_library(clshade_model STATIC
   raster/coverage.cpp
   raster/rasterizer.cpp
   reference/reference.cpp
+  scene/mtl.cpp
   scene/scene.cpp
   texture/sampling.cpp
   texture/texture.cpp

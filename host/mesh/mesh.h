@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -20,6 +21,13 @@ struct Mesh {
     std::vector<uint32_t> indices;
     bool has_normals = false; // the normals came from the file
     bool has_uvs = false;     // the uvs came from the file
+    // OBJ materials: the mtllib files as the OBJ names them (relative to the OBJ's
+    // folder), the usemtl names in the order of first use, and per triangle the index of
+    // its name in material_names. triangle_material is empty when the file has no usemtl;
+    // otherwise material_names[0] is "" and stands for the faces before the first usemtl.
+    std::vector<std::string> material_libraries;
+    std::vector<std::string> material_names;
+    std::vector<uint32_t> triangle_material;
 
     size_t triangle_count() const { return indices.size() / 3; }
 };

@@ -32,6 +32,7 @@ RawMesh read_obj(std::string_view text, const std::string& name)
     };
     std::vector<Forward> forward;
     std::vector<std::string_view> t; // the tokens of a line
+    uint32_t current_material = 0;   // the usemtl in force (an index into raw.material_names)
     mesh_text::Lines lines(text);
     std::string_view line;
     while (lines.next(line)) {
@@ -76,6 +77,32 @@ RawMesh read_obj(std::string_view text, const std::string& name)
             else
                 normals.emplace_back(static_cast<float>(x[0]), static_cast<float>(x[1]), static_cast<float>(x[2]));
             ++count[kind];
+        } else if (key == "mtllib" || key == "usemtl") {
+            // The rest of the line, up to a '#' comment, is the name (it may hold spaces);
+            // mtllib may name several files, separated by spaces.
+            std::string_view rest = line.substr(std::min(at, line.size()));
+            rest = rest.substr(0, rest.find('#'));
+            while (!rest.empty() && mesh_text::is_space(rest.front()))
+                rest.remove_prefix(1);
+            while (!rest.empty() && mesh_text::is_space(rest.back()))
+                rest.remove_suffix(1);
+            if (rest.empty())
+                throw input_error(where(), ": no name, expected ",
+                                  key == "usemtl" ? "a material name" : "an MTL file name");
+            if (key == "mtllib") {
+                size_t k = 0;
+                for (std::string_view f = mesh_text::next_token(rest, k); !f.empty(); f = mesh_text::next_token(rest, k))
+                    raw.material_libraries.emplace_back(f);
+                continue;
+            }
+            if (raw.material_names.empty()) {
+                raw.material_names.emplace_back(); // the faces before the first usemtl
+                raw.polygon_material.assign(raw.polygon_count(), 0);
+            }
+            const auto it = std::find(raw.material_names.begin(), raw.material_names.end(), rest);
+            current_material = static_cast<uint32_t>(it - raw.material_names.begin());
+            if (it == raw.material_names.end())
+                raw.material_names.emplace_back(rest);
         } else if (key == "f") {
             // Every token, '#' included: a comment cannot end a face line (readers differ on
             // it), so a '#' there is refused as an index.
@@ -117,6 +144,8 @@ RawMesh read_obj(std::string_view text, const std::string& name)
                 corner_vn.push_back(static_cast<uint32_t>(index[2]));
             }
             raw.end_polygon();
+            if (!raw.material_names.empty())
+                raw.polygon_material.push_back(current_material);
         }
     }
     for (const Forward& f : forward)

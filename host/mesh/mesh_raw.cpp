@@ -44,6 +44,10 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     Mesh mesh;
     mesh.has_normals = raw.has_normals;
     mesh.has_uvs = raw.has_uvs;
+    mesh.material_libraries = raw.material_libraries;
+    mesh.material_names = raw.material_names;
+    const bool materials = !raw.polygon_material.empty();
+    uint32_t polygon_material = 0; // the material of the polygon being emitted
 
     std::vector<uint32_t> first(n, kNone); // the first output vertex of each position
     std::vector<uint32_t> stamp;           // the last polygon that used each position (not for triangles)
@@ -61,8 +65,12 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     if (raw.polygon_ends.empty())
         most = raw.triangles;
     mesh.indices.resize(3 * most);
+    if (materials)
+        mesh.triangle_material.resize(most);
     size_t triangles = 0;
     auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+        if (materials)
+            mesh.triangle_material[triangles] = polygon_material;
         uint32_t* out = mesh.indices.data() + 3 * triangles++;
         out[0] = a;
         out[1] = b;
@@ -81,6 +89,8 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     const size_t polygons = raw.polygon_count();
     for (size_t p = 0; p < polygons; ++p) {
         const uint32_t end = raw.polygon_end(p);
+        if (materials)
+            polygon_material = raw.polygon_material[p];
         if (end - begin == 3 && !corner_uvs) {
             // A triangle, the common case: no repeats to look for beyond its three.
             const uint32_t a = raw.corners[begin], b = raw.corners[begin + 1], c = raw.corners[begin + 2];
@@ -134,6 +144,8 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
             emit(polygon[0], polygon[k], polygon[k + 1]);
     }
     mesh.indices.resize(3 * triangles);
+    if (materials)
+        mesh.triangle_material.resize(triangles);
     if (mesh.indices.empty())
         throw input_error(file, ": the mesh has no faces, expected at least one polygon");
 

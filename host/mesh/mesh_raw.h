@@ -32,6 +32,11 @@ struct RawMesh {
     // What becomes of a polygon that names a vertex twice: OBJ drops the repeats (and
     // keeps the polygon when three vertices remain); the other formats drop the polygon.
     bool drop_repeating_polygons = true;
+    // OBJ mtllib and usemtl (see Mesh): polygon_material, one per polygon, indexes
+    // material_names; empty while the file has no usemtl.
+    std::vector<std::string> material_libraries;
+    std::vector<std::string> material_names;
+    std::vector<uint32_t> polygon_material;
 
     // Ends the polygon whose corners were pushed since the last one ended.
     void end_polygon()

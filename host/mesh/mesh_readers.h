@@ -13,7 +13,8 @@
 namespace clshade {
 
 // OBJ (host/mesh/mesh_obj.cpp): v, vt, vn and f lines (v, v/vt, v//vn, v/vt/vn corners,
-// negative indices relative, forward references allowed); other lines are ignored.
+// negative indices relative, forward references allowed); mtllib and usemtl recorded
+// (host/mesh/mesh.h, Mesh); other lines are ignored.
 RawMesh read_obj(std::string_view text, const std::string& file);
 
 // PLY (host/mesh/mesh_ply.cpp), ASCII and binary of either byte order: vertex x y z [nx ny nz]

@@ -152,8 +152,20 @@ Geometry Renderer::geometry(const Scene& scene)
         }
         for (uint32_t index : m.indices)
             out.indices.push_back(first + index);
-        out.triangle_material.insert(out.triangle_material.end(), m.triangle_count(),
-                                     static_cast<uint32_t>(o.material));
+        if (o.face_materials.empty() || m.triangle_material.empty()) {
+            out.triangle_material.insert(out.triangle_material.end(), m.triangle_count(),
+                                         static_cast<uint32_t>(o.material));
+        } else {
+            // usemtl names to scene materials; faces before the first usemtl take o.material.
+            std::vector<uint32_t> of_name(m.material_names.size(), static_cast<uint32_t>(o.material));
+            for (size_t n = 0; n < m.material_names.size(); ++n) {
+                const auto it = o.face_materials.find(m.material_names[n]);
+                if (it != o.face_materials.end())
+                    of_name[n] = static_cast<uint32_t>(it->second);
+            }
+            for (uint32_t name : m.triangle_material)
+                out.triangle_material.push_back(of_name[name]);
+        }
         out.triangle_cull_back.insert(out.triangle_cull_back.end(), m.triangle_count(),
                                       o.cull_back ? 1 : 0);
     }

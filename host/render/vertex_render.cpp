@@ -29,6 +29,10 @@ std::vector<VertexObject> vertex_objects(Renderer& renderer, const Scene& scene,
     for (size_t k = 0; k < scene.objects.size(); ++k) {
         const Object& o = scene.objects[k];
         const Mesh& m = mesh_with_uvs(renderer.mesh(o.mesh), scene, k, &storage.emplace_back());
+        if (!o.face_materials.empty() && !m.triangle_material.empty())
+            throw input_error(scene.file.string(), ": objects[", k, "]: the mesh \"", o.mesh.string(),
+                              "\" has per-face MTL materials, which shade per pixel only; expected "
+                              "shading.mode \"pixel\" (or a material name for the object)");
         objects.push_back({&m, geo.object_to_space[k], static_cast<uint32_t>(o.material),
                            geo.object_first_vertex[k]});
     }

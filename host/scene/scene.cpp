@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/common/errors.h"
+#include "host/scene/mtl.h"
 
 namespace clshade {
 namespace {
@@ -246,10 +247,10 @@ Light parse_light(const json& v, const std::string& path, const std::filesystem:
 void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
 {
     const std::string who = " (material \"" + m.name + "\")";
-    auto map = [&](const char* key) -> std::filesystem::path {
+    auto map = [&](const char* key, const std::filesystem::path& current) -> std::filesystem::path {
         const json* v = r.get(key);
         if (v == nullptr)
-            return {};
+            return current; // none, or the MTL material's (from_mtl)
         if (!v->is_string() || v->get<std::string>().empty())
             r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
         std::filesystem::path p = v->get<std::string>();
@@ -260,9 +261,9 @@ void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem
             r.fail(r.field(key) + who, *r.get(key),
                    std::string(key) + " only together with " + what + " (the material has none)");
     };
-    m.base_map = map("base_map");
-    m.second_map = map("second_map");
-    m.mask_map = map("mask_map");
+    m.base_map = map("base_map", m.base_map);
+    m.second_map = map("second_map", m.second_map);
+    m.mask_map = map("mask_map", m.mask_map);
     if (!m.second_map.empty() && m.base_map.empty())
         r.fail(r.field("second_map") + who, *r.get("second_map"),
                "a base_map too (second_map combines with it)");
@@ -292,6 +293,22 @@ Material parse_material(const json& v, const std::string& path, const std::files
     Material m;
     ObjectReader r(v, path, file);
     m.name = r.string("name", m.name);
+    if (const json* from = r.get("from_mtl")) {
+        // An override of the MTL material of this name: its values are the defaults.
+        if (!from->is_string() || from->get<std::string>().empty())
+            r.fail(r.field("from_mtl"), *from, "an MTL file path");
+        std::filesystem::path p = from->get<std::string>();
+        if (p.is_relative())
+            p = base_dir / p;
+        const MtlLibrary lib = load_mtl(p, file.string() + ": " + r.field("from_mtl"));
+        const Material* found = lib.find(m.name);
+        if (found == nullptr)
+            throw input_error(file.string(), ": ", r.field("name"), ": got \"", m.name, "\", but ",
+                              lib.file.string(), " has no such material, expected one of ", lib.names());
+        m = *found;
+        if (r.has("uv"))
+            r.fail(r.field("uv"), *r.get("uv"), "no uv in a from_mtl material (MTL materials take the mesh's)");
+    }
     m.ke = r.vector<4>("Ke", m.ke);
     m.ka = r.vector<4>("Ka", m.ka);
     m.kd = r.vector<4>("Kd", m.kd);
@@ -320,6 +337,8 @@ Object parse_object(const json& v, const std::string& path, const Scene& scene,
         for (size_t i = 0; i < scene.materials.size(); ++i)
             if (scene.materials[i].name == name)
                 o.material = static_cast<int>(i);
+        if (o.material < 0 && name == "mtl")
+            o.material = 0; // the faces' materials, which parse_scene binds
         if (o.material < 0) {
             std::string names;
             for (const auto& m : scene.materials)
@@ -415,6 +434,11 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
                                                "such as [{\"mesh\": \"sphere.obj\"}]");
     for_each_element(top, "objects", [&](const json& v, const std::string& path) {
         scene.objects.push_back(parse_object(v, path, scene, base_dir));
+        // No material, or "mtl": the OBJ's mtllib and usemtl give each face its material.
+        const auto mat = v.find("material");
+        const bool required = mat != v.end() && *mat == "mtl";
+        if (mat == v.end() || required)
+            bind_face_materials(scene, scene.objects.size() - 1, path + ".material", required);
     });
     if (scene.objects.empty())
         throw input_error(scene.file.string(), ": objects: empty, expected at least one object");

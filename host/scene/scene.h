@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,6 +72,18 @@ struct Material {
     WrapMode wrap = WrapMode::Repeat;     // for every map of the material
     FilterMode filter = FilterMode::Linear;
     UvMapping uv = UvMapping::Mesh;
+    // MTL materials (host/scene/mtl.h). mask_invert turns the mask test around: discard
+    // where mask.r < mask_threshold (MTL's map_d is opacity, 1 = opaque). normal_map
+    // (norm), height_map (map_bump / bump; map_Disp goes to displacement_map) and
+    // bump_multiplier (-bm) are kept for the techniques that will read them; nothing
+    // samples them yet.
+    bool mask_invert = false;
+    std::filesystem::path normal_map, height_map, displacement_map;
+    double bump_multiplier = 1;
+    // Where the material came from: the MTL file (absolute) and its name there; empty for
+    // a material of the scene file alone.
+    std::filesystem::path from_mtl;
+    std::string mtl_name;
 
     bool has_texture() const { return !base_map.empty(); } // the kernels sample it
     bool has_mask() const { return !mask_map.empty(); }    // the rasterizer tests it
@@ -87,6 +100,10 @@ struct Transform {
 struct Object {
     std::filesystem::path mesh; // absolute, or relative to the working directory
     int material = 0;           // index into Scene::materials
+    // Per-face materials of an OBJ with mtllib and usemtl (host/scene/mtl.h): each usemtl
+    // name to its index in Scene::materials. Empty: every face takes `material`, which
+    // the faces before the first usemtl take too.
+    std::map<std::string, int> face_materials;
     Transform transform;
     bool cull_back = false;
 };

@@ -34,7 +34,9 @@ bool mask_discards(const SceneTextures& t, uint32_t material, double u, double v
         return false;
     const ClsTexelStore store = t.store();
     ClsColour c = cls_sample_texture(&store, &t.masks[material], u, v);
-    return !(c.r < t.mask_thresholds[material]);
+    const bool below = c.r < t.mask_thresholds[material];
+    const bool invert = material < t.mask_inverts.size() && t.mask_inverts[material] != 0;
+    return invert ? below : !below; // MTL map_d (opacity): discard below; mask_map: at or above
 }
 
 FragmentMask make_fragment_mask(const SceneTextures* textures)

@@ -24,6 +24,7 @@ bool replaces_colour(const SceneTextures& textures, uint32_t material);
 
 // GLSL's `if (texture2D(mask_map, uv).r < mask_threshold) shade; else discard;`: true when
 // the material's mask discards the fragment at (u, v); false for materials without a mask.
+// A material with mask_invert (MTL map_d, opacity) discards where mask.r < mask_threshold.
 bool mask_discards(const SceneTextures& textures, uint32_t material, double u, double v);
 
 // The rasterizer's hook for the masks (see host/rasterizer.h). It refers to `textures`,

@@ -80,6 +80,7 @@ std::shared_ptr<const SceneTextures> bind_textures(const Scene& scene, const Ima
         t->materials.push_back(mt);
         t->masks.push_back(bind(m.mask_map));
         t->mask_thresholds.push_back(m.mask_threshold);
+        t->mask_inverts.push_back(m.mask_invert ? 1 : 0);
         t->any_texture = t->any_texture || m.has_texture();
         t->any_second = t->any_second || !m.second_map.empty();
         t->any_mask = t->any_mask || m.has_mask();

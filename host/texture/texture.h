@@ -59,6 +59,7 @@ struct SceneTextures {
     std::vector<ClsMaterialTextures> materials; // one per scene material
     std::vector<ClsTextureBinding> masks;       // one per material; flags 0 without a mask
     std::vector<double> mask_thresholds;        // one per material
+    std::vector<uint8_t> mask_inverts;          // one per material: 1 discards below the threshold
     bool any_texture = false; // some material has a base_map (the kernels sample)
     bool any_second = false;  // some material has a second_map
     bool any_mask = false;    // some material has a mask_map (the rasterizer tests)

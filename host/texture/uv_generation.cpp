@@ -75,7 +75,13 @@ const Mesh& mesh_with_uvs(const Mesh& mesh, const Scene& scene, size_t object, M
 {
     CLS_CHECK_OP(object, <, scene.objects.size());
     const Object& o = scene.objects[object];
-    const Material& m = scene.materials[o.material];
+    // With per-face materials (MTL), the first that samples a map decides; they all take
+    // the mesh's coordinates (a from_mtl material has no uv).
+    const Material* used = &scene.materials[o.material];
+    for (const auto& [name, index] : o.face_materials)
+        if (!used->uses_uvs())
+            used = &scene.materials[index];
+    const Material& m = *used;
     if (!m.uses_uvs())
         return mesh;
     if (m.uv != UvMapping::Mesh) {

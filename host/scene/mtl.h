@@ -1,0 +1,57 @@
+// Wavefront MTL material libraries and the per-face materials of an OBJ that names them
+// (mtllib, usemtl). README, "OBJ and MTL materials", has the table of MTL statements and
+// what each becomes in a Material (host/scene/scene.h).
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "host/scene/scene.h"
+
+namespace clshade {
+
+// The materials of one MTL file, in the order of their newmtl statements. Each has
+// name = mtl_name = its newmtl name and from_mtl = the file.
+struct MtlLibrary {
+    std::filesystem::path file; // absolute (weakly canonical)
+    std::vector<Material> materials;
+
+    const Material* find(const std::string& name) const;
+    std::string names() const; // "\"a\", \"b\"" for messages
+};
+
+// Parses MTL text; `file` names it in messages and its folder resolves the maps' paths.
+// Throws InputError naming the file, the line, the statement, the value and what was
+// expected, for a malformed statement, an unknown one, a texture option clshade cannot
+// apply (-o, -s other than the identity) or a map whose file does not exist.
+MtlLibrary parse_mtl(std::string_view text, const std::filesystem::path& file);
+
+// Reads and parses an MTL file. A missing or unreadable file throws InputError naming
+// `who` (for example "model.obj: line 2: mtllib") and the file.
+MtlLibrary load_mtl(const std::filesystem::path& file, const std::string& who);
+
+// The mtllib and usemtl statements of OBJ text, with their line numbers: every file of
+// every mtllib, and each usemtl name once (its first line).
+struct ObjMaterialRefs {
+    struct Ref {
+        std::string name;
+        size_t line = 0;
+    };
+    std::vector<Ref> libraries, names;
+};
+ObjMaterialRefs scan_obj_materials(std::string_view text);
+
+// Fills scene.objects[index].face_materials from its OBJ's mtllib and usemtl: each usemtl
+// name becomes the scene material that overrides it (a materials[] entry with from_mtl
+// naming the same file and the same name), or else a material appended to
+// scene.materials, named "FILE.mtl:NAME" (one per file and name, shared by the objects).
+// Does nothing for a mesh that is not a readable .obj file (its loading reports that) or
+// an OBJ without mtllib; with `required` ("material": "mtl"), an OBJ without mtllib or
+// usemtl is an error. A usemtl name that no library of the OBJ defines throws InputError
+// naming the OBJ's line.
+void bind_face_materials(Scene& scene, size_t index, const std::string& field, bool required);
+
+} // namespace clshade
