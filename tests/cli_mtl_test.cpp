@@ -1,6 +1,7 @@
 // OBJ + MTL scenes through the clshade executable: two usemtl materials of different Kd
 // side by side, one of them masked by a map_d opacity texture, and the errors for a
-// missing MTL file, a bad number, a missing map and an unknown usemtl name.
+// missing MTL file, a bad number, a missing map, an unknown usemtl name and per-vertex
+// shading (which has one material a vertex).
 //
 // The scene is lit so that each pixel's colour is its Kd, derived by hand: one directional
 // light along the view direction (0, 0, 1) with diffuse 1 and no ambient or specular, the
@@ -72,10 +73,11 @@ struct MtlFolder {
         write_png(dir / "opacity.png", 2, 1, 1, {255, 0});
     }
     void write_mtl(const std::string& text) const { test::write_file(dir / "two.mtl", text); }
-    fs::path scene(const std::string& materials = "[]", const std::string& object_extra = "") const
+    fs::path scene(const std::string& materials = "[]", const std::string& object_extra = "",
+                   const std::string& top_extra = "") const
     {
         return test::write_file(dir / "s.json",
-                                R"({"image": {"width": 80, "height": 60, "background": [0, 0, 1, 1]},
+                                "{" + top_extra + R"("image": {"width": 80, "height": 60, "background": [0, 0, 1, 1]},
             "camera": {"eye": [0, 0, 3], "target": [0, 0, 0], "fovy_deg": 50},
             "lights": [{"position": [0, 0, 1, 0], "ambient": [0, 0, 0, 0], "diffuse": [1, 1, 1, 1],
                         "specular": [0, 0, 0, 0]}],
@@ -165,6 +167,12 @@ TEST(MtlCli, BadAssetsAreErrorsNamingTheFileAndLine)
     expect_error(f, "two.mtl: line 4: Ns: got \"1e\", expected one finite number from 0 to 1000000");
     f.write_mtl("newmtl red\nnewmtl green\n\nmap_d gone.png\n");
     expect_error(f, "two.mtl: line 4: map_d: \"gone.png\": no such file");
+    // Per-vertex shading has one material a vertex: refused, not shaded wrongly.
+    f.scene("[]", "", R"("shading": {"mode": "vertex"}, )");
+    f.write_mtl("newmtl red\nnewmtl green\n");
+    expect_error(f, "objects[0]: the mesh \"" + (f.dir / "two.obj").string() +
+                        "\" has per-face MTL materials, which shade per pixel only");
+    f.scene();
     f.write_mtl("newmtl red\nnewmtl blue\n");
     expect_error(f, "two.obj: line 16: usemtl \"green\": no such material in its mtllib, expected one of "
                     "(two.mtl: \"red\", \"blue\")");

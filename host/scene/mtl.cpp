@@ -10,6 +10,8 @@
 #include <optional>
 #include <set>
 
+#include <string.h> // memmem
+
 #include "host/common/errors.h"
 
 namespace clshade {
@@ -323,11 +325,15 @@ bool read_file(const std::filesystem::path& file, std::string& text)
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec))
         return false;
-    std::ifstream in(file, std::ios::binary);
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
     if (!in)
         return false;
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    return true;
+    const std::streamoff size = in.tellg();
+    if (size < 0)
+        return false;
+    text.resize(static_cast<size_t>(size));
+    in.seekg(0);
+    return static_cast<bool>(in.read(text.data(), size)) || size == 0;
 }
 
 } // namespace
@@ -367,22 +373,41 @@ MtlLibrary load_mtl(const std::filesystem::path& file, const std::string& who)
 
 ObjMaterialRefs scan_obj_materials(std::string_view text)
 {
+    // memmem for the two keywords (the scene parser scans every OBJ an object names
+    // without a material, so this must cost little next to reading the mesh); lines are
+    // counted only up to a hit.
     ObjMaterialRefs refs;
     std::set<std::string> seen;
-    Lines lines(text);
-    std::string_view line;
-    while (lines.next(line)) {
-        std::string_view t = trim(line);
-        t = trim(t.substr(0, t.find('#'))); // as the OBJ reader cuts the name
-        const bool lib = t.substr(0, 6) == "mtllib" && t.size() > 6 && is_space(t[6]);
-        const bool use = t.substr(0, 6) == "usemtl" && t.size() > 6 && is_space(t[6]);
-        if (lib) {
-            for (std::string_view f : tokens(t.substr(6)))
-                refs.libraries.push_back({std::string(f), lines.number()});
-        } else if (use) {
-            std::string name(trim(t.substr(6)));
-            if (seen.insert(name).second)
-                refs.names.push_back({name, lines.number()});
+    size_t counted = 0, line = 1; // newlines before `counted`
+    for (const char* key : {"mtllib", "usemtl"}) {
+        counted = 0;
+        line = 1;
+        size_t from = 0;
+        while (from < text.size()) {
+            const void* hit = memmem(text.data() + from, text.size() - from, key, 6);
+            if (hit == nullptr)
+                break;
+            const size_t at = static_cast<size_t>(static_cast<const char*>(hit) - text.data());
+            from = at + 6;
+            // A statement: only white space before it on its line, white space after it.
+            size_t start = at;
+            while (start > 0 && (text[start - 1] == ' ' || text[start - 1] == '\t'))
+                --start;
+            if ((start > 0 && text[start - 1] != '\n') || at + 6 >= text.size() || !is_space(text[at + 6]))
+                continue;
+            line += static_cast<size_t>(std::count(text.begin() + counted, text.begin() + at, '\n'));
+            counted = at;
+            size_t end = text.find('\n', at);
+            if (end == std::string_view::npos)
+                end = text.size();
+            std::string_view rest = text.substr(at + 6, end - at - 6);
+            rest = trim(rest.substr(0, rest.find('#'))); // as the OBJ reader cuts the name
+            if (key[0] == 'm') {
+                for (std::string_view f : tokens(rest))
+                    refs.libraries.push_back({std::string(f), line});
+            } else if (!rest.empty() && seen.insert(std::string(rest)).second) {
+                refs.names.push_back({std::string(rest), line});
+            }
         }
     }
     return refs;
