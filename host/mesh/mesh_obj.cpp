@@ -1,5 +1,6 @@
 // The OBJ reader: one pass over the lines, with the rules of host/mesh.h's contract.
 #include <algorithm>
+#include <unordered_map>
 #include <vector>
 
 #include "host/common/errors.h"
@@ -33,6 +34,7 @@ RawMesh read_obj(std::string_view text, const std::string& name)
     std::vector<Forward> forward;
     std::vector<std::string_view> t; // the tokens of a line
     uint32_t current_material = 0;   // the usemtl in force (an index into raw.material_names)
+    std::unordered_map<std::string, uint32_t> material_index; // usemtl name -> raw.material_names
     mesh_text::Lines lines(text);
     std::string_view line;
     while (lines.next(line)) {
@@ -99,10 +101,11 @@ RawMesh read_obj(std::string_view text, const std::string& name)
                 raw.material_names.emplace_back(); // the faces before the first usemtl
                 raw.polygon_material.assign(raw.polygon_count(), 0);
             }
-            const auto it = std::find(raw.material_names.begin(), raw.material_names.end(), rest);
-            current_material = static_cast<uint32_t>(it - raw.material_names.begin());
-            if (it == raw.material_names.end())
+            const auto [it, inserted] =
+                material_index.try_emplace(std::string(rest), static_cast<uint32_t>(raw.material_names.size()));
+            if (inserted)
                 raw.material_names.emplace_back(rest);
+            current_material = it->second;
         } else if (key == "f") {
             // Every token, '#' included: a comment cannot end a face line (readers differ on
             // it), so a '#' there is refused as an index.
