@@ -91,7 +91,8 @@ TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
     test::run_command("'" + std::string(test::clshade_binary()) + "' info", &platforms);
     if (platforms.find("Portable Computing Language") == std::string::npos)
         GTEST_SKIP() << "the cache probe knows PoCL only";
-    const fs::path cache = work.parent_path() / "pocl-cache";
+    const fs::path cache = work / "pocl-cache"; // new with the test's folder: the first build compiles
+    fs::remove_all(cache);
     fs::create_directories(cache);
     const std::string env = "POCL_CACHE_DIR='" + cache.string() + "' POCL_KERNEL_CACHE=1";
     std::string first, second;
