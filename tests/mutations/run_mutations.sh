@@ -14,7 +14,8 @@
 #
 # Environment: CLSHADE_MUTATION_DIR (scratch folder, default /tmp/clshade-mutations),
 # CLSHADE_MUTATION_TIMEOUT (seconds per test tier, default 900: a test that hangs is
-# reported as a TIMEOUT of the test that was running), JOBS (build jobs, default 2).
+# reported as a TIMEOUT of the test that was running), CLSHADE_MUTATION_TIERS (the tiers
+# below to run, default "1 2 3 4"; "1" is the host tier alone), JOBS (build jobs, default 2).
 #
 # Test order, cheapest first, each tier a GoogleTest executable run with --gtest_fail_fast:
 #   1. host_tests                                   host code, no OpenCL
@@ -31,14 +32,21 @@ src=$scratch/src
 tier_timeout=${CLSHADE_MUTATION_TIMEOUT:-900}
 jobs=${JOBS:-2}
 independent='IndependentModel.*:IndependentVariants.*:EveryKernelShortcut.*'
-tiers=("host_tests|*" "cli_tests|$independent" "kernel_tests|*" "cli_tests|-$independent")
+all_tiers=("host_tests|*" "cli_tests|$independent" "kernel_tests|*" "cli_tests|-$independent")
+tiers=()
+executables=()
+for i in ${CLSHADE_MUTATION_TIERS:-1 2 3 4}; do
+    tiers+=("${all_tiers[$((i - 1))]}")
+    executables+=("${all_tiers[$((i - 1))]%%|*}")
+done
+[ ${#tiers[@]} -gt 0 ] || { echo "CLSHADE_MUTATION_TIERS: no tier" >&2; exit 2; }
 
 baseline=0
 selected=()
 for arg in "$@"; do
     case $arg in
     --baseline) baseline=1 ;;
-    -h | --help) sed -n '2,24p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,25p' "$0"; exit 0 ;;
     *.patch) selected+=("$(cd "$(dirname "$arg")" && pwd)/$(basename "$arg")") ;;
     *) for p in "$repo"/tests/mutations/"$arg"*.patch; do selected+=("$p"); done ;;
     esac
@@ -61,21 +69,30 @@ echo "syncing $repo -> $src" >&2
         fi
     done
 
+# build LOG TARGET...: configures once, then an incremental build of the targets.
 build() {
+    local out=$1
+    shift
     (cd "$src" &&
         { [ -f build/CMakeCache.txt ] || cmake --preset release -DCMAKE_CXX_COMPILER_LAUNCHER=ccache >/dev/null; } &&
-        cmake --build build -j"$jobs" --target clshade host_tests kernel_tests cli_tests) >"$1" 2>&1
+        cmake --build build -j"$jobs" --target "$@") >>"$out" 2>&1
 }
 
-# Runs the tiers in order; prints the first failing test ("tier: Suite.Name"), or nothing
-# when every test passed.
+# Runs the tiers in order, building each tier's executable just before it (a patch killed
+# by the host tier never builds the kernel and cli ones); prints the first failing test
+# ("executable: Suite.Name"), "BUILD" when the tree does not build, or nothing when every
+# test passed.
 run_tests() {
     local name=$1
-    local i=0
+    local i=0 t
     for t in "${tiers[@]}"; do
         local exe=${t%%|*} filter=${t#*|}
         i=$((i + 1))
         local out=$log/$name.tier$i.$exe.txt
+        if ! build "$log/$name.build.txt" "$exe"; then
+            echo BUILD
+            return 0
+        fi
         (cd "$src/build/tests" &&
             timeout "$tier_timeout" "./$exe" --gtest_fail_fast --gtest_filter="$filter") >"$out" 2>&1
         local rc=$?
@@ -93,7 +110,7 @@ run_tests() {
 }
 
 echo "building the unpatched tree (log: $log/baseline.build.txt)" >&2
-if ! build "$log/baseline.build.txt"; then
+if ! build "$log/baseline.build.txt" "${executables[@]}"; then
     echo "the unpatched tree does not build: see $log/baseline.build.txt" >&2
     exit 2
 fi
@@ -116,15 +133,16 @@ for patch in "${selected[@]}"; do
     name=$(basename "$patch" .patch)
     what=$(head -n1 "$patch" | sed -e 's/^Plants: //' -e 's/|/\\|/g')
     start=$(date +%s)
+    : >"$log/$name.build.txt"
     if ! (cd "$src" && git apply "$patch") 2>"$log/$name.apply.txt"; then
         verdict="ERROR (does not apply)" first=""
         errors=$((errors + 1))
-    elif ! build "$log/$name.build.txt"; then
-        verdict="ERROR (build fails)" first=""
-        errors=$((errors + 1))
     else
         first=$(run_tests "$name")
-        if [ -n "$first" ]; then
+        if [ "$first" = BUILD ]; then
+            verdict="ERROR (build fails)" first=""
+            errors=$((errors + 1))
+        elif [ -n "$first" ]; then
             verdict=KILLED
         else
             verdict=SURVIVED
@@ -138,6 +156,6 @@ for patch in "${selected[@]}"; do
     echo "  ($(($(date +%s) - start)) s)" >&2
 done
 # Leave the scratch build matching the unpatched tree.
-build "$log/restore.build.txt" || true
+build "$log/restore.build.txt" "${executables[@]}" || true
 echo "table: $table; ${#selected[@]} patches, $survived survived, $errors errors" >&2
 [ $survived -eq 0 ] && [ $errors -eq 0 ]
