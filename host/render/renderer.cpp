@@ -267,29 +267,23 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
 Image Renderer::shade(const GBuffer& gbuffer, const Scene& scene, const RenderRequest& request,
                       RenderReport& report)
 {
-    const auto start = Clock::now();
-    const double build_before = runtime_.build_ms();
-    const BuildCounts counts_before = build_counts(runtime_);
-    report.width = gbuffer.width;
-    report.height = gbuffer.height;
-    report.device = runtime_.device().name;
     // The camera only matters for world-space lights; the G-buffer is in view space.
     Scene view_scene = scene;
     view_scene.shading.space = Space::View;
     glm::dmat4 view(1);
     if (scene.camera)
         view = glm::lookAt(scene.camera->eye, scene.camera->target, scene.camera->up);
-    ShadingInputs inputs = make_shading_inputs(view_scene, view);
-    inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
-    Image image = shade_gbuffer(gbuffer, nullptr, inputs, request, report);
-    report.kernel_build_ms = runtime_.build_ms() - build_before;
-    report.kernel_cache = cache_state_since(runtime_, counts_before);
-    report.total_ms = ms_since(start) - report.reference_ms;
-    return image;
+    return shade_in_space(gbuffer, nullptr, view, view_scene, request, report);
 }
 
 Image Renderer::shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& coverage, const glm::dmat4& view,
                                  const Scene& scene, const RenderRequest& request, RenderReport& report)
+{
+    return shade_in_space(gbuffer, &coverage, view, scene, request, report);
+}
+
+Image Renderer::shade_in_space(const GBuffer& gbuffer, const CoverageIndex* coverage, const glm::dmat4& view,
+                               const Scene& scene, const RenderRequest& request, RenderReport& report)
 {
     const auto start = Clock::now();
     const double build_before = runtime_.build_ms();
@@ -298,8 +292,8 @@ Image Renderer::shade_rasterized(const GBuffer& gbuffer, const CoverageIndex& co
     report.height = gbuffer.height;
     report.device = runtime_.device().name;
     ShadingInputs inputs = make_shading_inputs(scene, view);
-    inputs.textures = load_scene_textures(scene);
-    Image image = shade_gbuffer(gbuffer, &coverage, inputs, request, report);
+    inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
+    Image image = shade_gbuffer(gbuffer, coverage, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
     report.kernel_cache = cache_state_since(runtime_, counts_before);
     report.total_ms = ms_since(start) - report.reference_ms;

@@ -138,6 +138,10 @@ public:
 
 private:
     // `coverage` may be null (shade() then indexes the G-buffer itself).
+    // shade() and shade_rasterized(): a G-buffer in the space `view` maps the scene's
+    // world into, shaded with the scene's lights and materials, with the report filled in.
+    Image shade_in_space(const GBuffer& gbuffer, const CoverageIndex* coverage, const glm::dmat4& view,
+                         const Scene& scene, const RenderRequest& request, RenderReport& report);
     Image shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* coverage, const ShadingInputs& inputs,
                         const RenderRequest& request, RenderReport& report);
     // The per-vertex path on a G-buffer rasterized with barycentrics, and compare mode's

@@ -13,6 +13,7 @@
 #include <string.h> // memmem
 
 #include "host/common/errors.h"
+#include "host/mesh/mesh_text.h"
 
 namespace clshade {
 namespace {
@@ -70,34 +71,14 @@ std::optional<double> number(std::string_view token)
     return d;
 }
 
-// Lines of a file, the text before a '#' comment (a '#' that starts a token), numbered
-// from 1.
-class Lines {
-public:
-    explicit Lines(std::string_view text) : text_(text) {}
-    bool next(std::string_view& line)
-    {
-        if (from_ >= text_.size())
-            return false;
-        size_t end = text_.find('\n', from_);
-        if (end == std::string_view::npos)
-            end = text_.size();
-        line = text_.substr(from_, end - from_);
-        from_ = end + 1;
-        ++number_;
-        for (size_t i = 0; i < line.size(); ++i)
-            if (line[i] == '#' && (i == 0 || is_space(line[i - 1]))) {
-                line = line.substr(0, i);
-                break;
-            }
-        return true;
-    }
-    size_t number() const { return number_; }
-
-private:
-    std::string_view text_;
-    size_t from_ = 0, number_ = 0;
-};
+// The text before a '#' comment (a '#' that starts a token).
+std::string_view before_comment(std::string_view line)
+{
+    for (size_t i = 0; i < line.size(); ++i)
+        if (line[i] == '#' && (i == 0 || is_space(line[i - 1])))
+            return line.substr(0, i);
+    return line;
+}
 
 // Statements that are accepted and ignored: illumination models, refraction, transmission
 // filter, reflection and the maps of channels clshade's model has no texture for.
@@ -118,11 +99,11 @@ public:
     {
         MtlLibrary lib;
         lib.file = file_;
-        Lines lines(text_);
+        mesh_text::Lines lines(text_);
         std::string_view line;
         while (lines.next(line)) {
             line_ = lines.number();
-            const std::vector<std::string_view> t = tokens(line);
+            const std::vector<std::string_view> t = tokens(before_comment(line));
             if (t.empty())
                 continue;
             key_ = std::string(t[0]);
