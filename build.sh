@@ -17,9 +17,9 @@ packages=(
   cmake g++ make pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libglm-dev libopenmesh-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev
-  # Rendered images are encoded without OpenImageIO: PNG through libdeflate, EXR through
-  # OpenEXR (host/image/image_encode.h).
-  libdeflate-dev libopenexr-dev
+  # Rendered images are encoded without OpenImageIO: PNG through ISA-L's igzip and
+  # libdeflate, EXR through OpenEXR (host/image/image_encode.h).
+  libisal-dev libdeflate-dev libopenexr-dev
   # OpenImageIO's CMake package names its command-line tools and fails without them.
   openimageio-tools
   libgtest-dev

@@ -22,6 +22,8 @@ add_library(clshade_model STATIC
   image/image.cpp
   image/image_diff.cpp
   image/image_encode.cpp
+  image/exr_encode.cpp
+  image/zlib_stream.cpp
   image/oiio_module_loader.cpp
   mesh/mesh.cpp
   mesh/mesh_header.cpp
@@ -45,7 +47,7 @@ target_include_directories(clshade_model BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_D
 target_compile_definitions(clshade_model PUBLIC GLM_FORCE_XYZW_ONLY PRIVATE CLSHADE_MODEL_LAYER)
 target_link_libraries(clshade_model
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenEXR::OpenEXR PkgConfig::libdeflate ${CMAKE_DL_LIBS} clshade_warnings)
+  PRIVATE OpenEXR::OpenEXR PkgConfig::libdeflate PkgConfig::libisal ${CMAKE_DL_LIBS} clshade_warnings)
 
 # The OpenImageIO module, built next to the clshade executable, where the loader looks
 # first; the loader also knows this build path, for the tests and benchmarks in other

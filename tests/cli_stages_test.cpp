@@ -128,9 +128,9 @@ TEST(CliStages, BothCompressionsWriteTheSamePixels)
         EXPECT_EQ(a.a, b.a) << ext;
     }
     EXPECT_LE(fs::file_size(work / "small.png"), fs::file_size(work / "fast.png"));
-    EXPECT_LT(fs::file_size(work / "small.exr"), fs::file_size(work / "fast.exr"));
-    // Uncompressed EXR: 16 bytes a pixel plus the header and the line offsets.
-    EXPECT_GE(fs::file_size(work / "fast.exr"), 64u * 48 * 16);
+    EXPECT_LE(fs::file_size(work / "small.exr"), fs::file_size(work / "fast.exr"));
+    // Both EXR files are ZIP-compressed: below the 16 bytes a pixel of the raw floats.
+    EXPECT_LT(fs::file_size(work / "fast.exr"), 64u * 48 * 16);
 }
 
 TEST(CliStages, UnknownCompressionIsABadInput)

@@ -3,12 +3,14 @@
 // (host/image/image.h), so (1, 0.2, 0, 1) must come back as the bytes (255, 51, 0, 255),
 // and an RGBA8 image as its own bytes.
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include "host/image/image.h"
+#include "host/image/image_encode.h"
 #include "tests/test_support.h"
 
 namespace clshade {
@@ -48,6 +50,87 @@ TEST(ImageEncode, PngOfAnRgba8ImageKeepsTheChannelOrder)
     const auto file = test::temp_dir() / "rgba8.png";
     write_image(im, file);
     EXPECT_EQ(read_rgba8(file), (std::vector<uint8_t>{255, 51, 0, 255}));
+}
+
+// Both compressions of an image with what renders hold: long runs of one background colour
+// (which the fast compressor skips over), noise that does not compress, smooth gradients,
+// and rows of every length class (a width that is not a multiple of 16). OpenImageIO
+// (libpng, zlib) must read back every byte.
+TEST(ImageEncode, PngRoundTripsRunsNoiseAndGradientsInBothCompressions)
+{
+    const int w = 1003, h = 211;
+    Image im;
+    im.allocate(w, h, w, PixelFormat::Rgba8);
+    std::mt19937 random(7);
+    std::vector<uint8_t> expected;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            uint32_t v = 0xFF140D0Du; // background
+            if (y > 40 && y < 120 && x > 200 && x < 800)
+                v = random() | 0xFF000000u; // noise (opaque: OpenImageIO premultiplies PNG alpha)
+            else if (y >= 120 && y < 180)
+                v = 0xFF000000u | static_cast<uint32_t>((x * 255) / w) << 8 | static_cast<uint32_t>(y); // gradient
+            im.rgba8[im.index(x, y)] = v;
+            for (int k = 0; k < 4; ++k)
+                expected.push_back(static_cast<uint8_t>(v >> (8 * k)));
+        }
+    for (Compression c : {Compression::Fast, Compression::Small}) {
+        const auto file = test::temp_dir() / (std::string("mixed-") + compression_name(c) + ".png");
+        write_image(im, file, c);
+        EXPECT_EQ(read_rgba8(file), expected) << compression_name(c);
+    }
+}
+
+// The EXR encoder (clshade's own ZIP blocks) against OpenImageIO's reader (OpenEXR): every
+// float back bit for bit, in both compressions, for an image whose height is not a
+// multiple of the 16-line block, with blocks that compress (a flat background) and blocks
+// that do not (random bits, stored as they are), negative, huge and tiny values, and an
+// RGBA8 image as value / 255.
+TEST(ImageEncode, ExrRoundTripsEveryFloatInBothCompressions)
+{
+    const int w = 77, h = 37;
+    Image im;
+    im.allocate(w, h, 80, PixelFormat::Float);
+    std::mt19937 random(11);
+    std::uniform_real_distribution<float> any(-1e6f, 1e6f);
+    std::vector<float> expected;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t i = im.index(x, y);
+            const bool noisy = y >= 16 && y < 32;
+            im.r[i] = noisy ? any(random) : 0.05f;
+            im.g[i] = noisy ? any(random) * 1e-30f : 0.05f;
+            im.b[i] = noisy ? -any(random) : 0.08f;
+            im.a[i] = x == 3 ? 3.0e38f : 1.0f;
+            for (float v : {im.r[i], im.g[i], im.b[i], im.a[i]})
+                expected.push_back(v);
+        }
+    for (Compression c : {Compression::Fast, Compression::Small}) {
+        const auto file = test::temp_dir() / (std::string("mixed-") + compression_name(c) + ".exr");
+        write_image(im, file, c);
+        auto in = OIIO::ImageInput::open(file.string());
+        ASSERT_TRUE(in) << file;
+        const OIIO::ImageSpec& spec = in->spec();
+        EXPECT_EQ(spec.width, w);
+        EXPECT_EQ(spec.height, h);
+        ASSERT_EQ(spec.nchannels, 4);
+        EXPECT_EQ(spec.channel_name(0), "R");
+        EXPECT_EQ(spec.channel_name(3), "A");
+        EXPECT_EQ(spec.get_string_attribute("compression"), "zip");
+        std::vector<float> back(expected.size());
+        ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, back.data()));
+        EXPECT_EQ(back, expected) << compression_name(c);
+    }
+    Image bytes;
+    bytes.allocate(2, 1, 2, PixelFormat::Rgba8);
+    bytes.rgba8[0] = 0xFF0033FFu, bytes.rgba8[1] = 0x80000000u;
+    const auto file = test::temp_dir() / "rgba8.exr";
+    write_image(bytes, file);
+    auto in = OIIO::ImageInput::open(file.string());
+    ASSERT_TRUE(in);
+    std::vector<float> back(8);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, back.data()));
+    EXPECT_EQ(back, (std::vector<float>{1.0f, 51 / 255.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 128 / 255.0f}));
 }
 
 } // namespace

@@ -708,12 +708,42 @@ Row manifest_row(const Work& w, const BatchJob& job, const BatchOptions& options
 }
 
 // Stage 2 for one job: shade its G-buffer, or render it whole (compare mode and the like).
+// Written images, kept for the next frames' planes (each fresh plane costs its page faults
+// and the kernel's zeroing of every page).
+class ImagePool {
+public:
+    explicit ImagePool(size_t capacity) : capacity_(capacity) {}
+    Image take()
+    {
+        std::lock_guard lock(mutex_);
+        if (free_.empty())
+            return {};
+        Image image = std::move(free_.back());
+        free_.pop_back();
+        return image;
+    }
+    void give(Image&& image)
+    {
+        std::lock_guard lock(mutex_);
+        if (free_.size() < capacity_)
+            free_.push_back(std::move(image));
+        image = Image{};
+    }
+
+private:
+    std::mutex mutex_;
+    std::vector<Image> free_;
+    size_t capacity_;
+};
+
 void shade_job(Work& w, const JobFile& jf, const BatchOptions& options, Renderer& renderer, std::mutex& renderer_mutex,
-               std::atomic<size_t>& rasterized)
+               std::atomic<size_t>& rasterized, ImagePool& images)
 {
     if (w.error.empty()) {
         try {
+            Image recycled = images.take();
             RenderRequest request;
+            request.recycle = &recycled;
             request.reference = options.reference;
             request.format = output_format(jf.jobs[w.job].output);
             request.max_memory = options.max_memory;
@@ -794,6 +824,8 @@ BatchSummary run_batch(const BatchOptions& options)
     // one at a time.
     const size_t writers = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 4);
     BoundedQueue<std::unique_ptr<Work>> prepared(2), shaded(writers);
+    ImagePool images(writers + 1); // every image in flight: one being shaded, the queue's, the writers'
+
     std::mutex report_mutex;
     std::atomic<size_t> rasterized{0};
 
@@ -829,7 +861,7 @@ BatchSummary run_batch(const BatchOptions& options)
                     w.error = e.what();
                 }
             }
-            w.image = Image{}; // release before the next one
+            images.give(std::move(w.image)); // its planes serve a later frame
             const Row row = manifest_row(w, job, options, bytes);
             std::string line;
             std::lock_guard lock(report_mutex);
@@ -859,7 +891,7 @@ BatchSummary run_batch(const BatchOptions& options)
         Work& w = **item;
         if (g_stop.load())
             continue; // stopping: jobs not shaded yet are left for the rerun
-        shade_job(w, jf, options, renderer, renderer_mutex, rasterized);
+        shade_job(w, jf, options, renderer, renderer_mutex, rasterized, images);
         w.raster.reset(); // the G-buffer goes when its last job is shaded
         w.scene.reset();
         if (!shaded.push(std::move(*item)))

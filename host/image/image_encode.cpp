@@ -4,24 +4,19 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <thread>
 #include <vector>
 
 #include <fcntl.h>
 #include <unistd.h>
 
 #include <libdeflate.h>
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfIO.h>
-#include <OpenEXR/ImfOutputFile.h>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 #include "host/common/errors.h"
+#include "host/image/zlib_stream.h"
 
 namespace clshade {
 namespace {
@@ -77,41 +72,6 @@ const uint8_t* row_bytes(const Image& image, int y, std::vector<uint8_t>& scratc
     return scratch.data();
 }
 
-// An OpenEXR output stream into memory, growing by doubling; its buffer is left
-// uninitialised (only the pages written are touched).
-class MemoryStream : public Imf::OStream {
-public:
-    explicit MemoryStream(size_t capacity) : Imf::OStream("memory"), data_(new uint8_t[capacity]), capacity_(capacity)
-    {}
-    void write(const char c[], int n) override
-    {
-        const size_t end = position_ + static_cast<size_t>(n);
-        if (end > capacity_) {
-            size_t grown = std::max(end, 2 * capacity_);
-            std::unique_ptr<uint8_t[]> more(new uint8_t[grown]);
-            std::memcpy(more.get(), data_.get(), size_);
-            data_ = std::move(more);
-            capacity_ = grown;
-        }
-        std::memcpy(data_.get() + position_, c, static_cast<size_t>(n));
-        position_ = end;
-        size_ = std::max(size_, end);
-    }
-    uint64_t tellp() override { return position_; }
-    void seekp(uint64_t pos) override { position_ = pos; }
-    EncodedFile take()
-    {
-        EncodedFile f;
-        f.data = std::move(data_);
-        f.size = size_;
-        return f;
-    }
-
-private:
-    std::unique_ptr<uint8_t[]> data_;
-    size_t capacity_ = 0, size_ = 0, position_ = 0;
-};
-
 } // namespace
 
 Compression parse_compression(const std::string& text, const std::string& who)
@@ -149,18 +109,13 @@ EncodedFile encode_png(const Image& image, Compression c)
         }
         above = bytes;
     }
-    libdeflate_compressor* z = libdeflate_alloc_compressor(c == Compression::Fast ? 1 : 12);
-    if (!z)
-        throw std::bad_alloc();
-    const size_t bound = libdeflate_zlib_compress_bound(z, filtered.size());
     // Signature, IHDR (25 bytes), IDAT's length and type, the data, its CRC, IEND (12).
     constexpr size_t kHead = 8 + 25 + 8;
+    const size_t bound = zlib_bound(filtered.size());
     EncodedFile file;
     file.data.reset(new uint8_t[kHead + bound + 4 + 12]);
     uint8_t* p = file.data.get();
-    const size_t n = libdeflate_zlib_compress(z, filtered.data(), filtered.size(), p + kHead, bound);
-    libdeflate_free_compressor(z);
-    CLS_CHECK(n > 0);
+    const size_t n = zlib_compress(filtered.data(), filtered.size(), c, p + kHead, bound);
     static const uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
     std::memcpy(p, kSignature, 8);
     put_u32(p + 8, 13);
@@ -180,51 +135,6 @@ EncodedFile encode_png(const Image& image, Compression c)
     put_u32(end + 8, libdeflate_crc32(0, end + 4, 4));
     file.size = kHead + n + 4 + 12;
     return file;
-}
-
-EncodedFile encode_exr(const Image& image, Compression c)
-{
-    const int w = image.width, h = image.height;
-    CLS_CHECK(w > 0 && h > 0);
-    // Float planes are handed to OpenEXR as they are (a slice per plane, the image's
-    // stride); RGBA8 converts to float planes first.
-    const float* planes[4];
-    size_t stride = static_cast<size_t>(image.stride);
-    std::vector<float> converted;
-    if (image.format == PixelFormat::Float) {
-        planes[0] = image.r.data(), planes[1] = image.g.data(), planes[2] = image.b.data(), planes[3] = image.a.data();
-    } else {
-        const size_t n = static_cast<size_t>(w) * h;
-        converted.resize(4 * n);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const uint32_t v = image.rgba8[image.index(x, y)];
-                for (int k = 0; k < 4; ++k)
-                    converted[k * n + static_cast<size_t>(y) * w + x] = ((v >> (8 * k)) & 0xFF) / 255.0f;
-            }
-        for (int k = 0; k < 4; ++k)
-            planes[k] = converted.data() + k * n;
-        stride = static_cast<size_t>(w);
-    }
-    Imf::Header header(w, h);
-    header.compression() = c == Compression::Fast ? Imf::NO_COMPRESSION : Imf::ZIP_COMPRESSION;
-    Imf::FrameBuffer frame;
-    static const char* const kNames[4] = {"R", "G", "B", "A"};
-    for (int k = 0; k < 4; ++k) {
-        header.channels().insert(kNames[k], Imf::Channel(Imf::FLOAT));
-        frame.insert(kNames[k], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(planes[k])),
-                                           sizeof(float), stride * sizeof(float)));
-    }
-    // Uncompressed size: the pixels, each line's 8-byte chunk head, the offset table and
-    // the header.
-    MemoryStream stream(static_cast<size_t>(w) * h * 16 + static_cast<size_t>(h) * 16 + 4096);
-    {
-        const int threads = c == Compression::Fast ? 0 : static_cast<int>(std::thread::hardware_concurrency());
-        Imf::OutputFile out(stream, header, threads);
-        out.setFrameBuffer(frame);
-        out.writePixels(h);
-    }
-    return stream.take();
 }
 
 void write_file_bytes(const EncodedFile& bytes, const std::filesystem::path& file, const std::string& name)

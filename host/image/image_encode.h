@@ -1,14 +1,13 @@
-// Encoding rendered images as PNG and OpenEXR files without OpenImageIO: PNG through
-// libdeflate, EXR through OpenEXR. Both are standard files that OpenImageIO, oiiotool,
-// browsers and OpenEXR tools read.
+// Encoding rendered images as PNG and OpenEXR files without OpenImageIO: PNG (8-bit
+// RGBA, the Up filter on every row) and OpenEXR (32-bit float RGBA scanlines, ZIP
+// compression), both through the zlib streams of host/image/zlib_stream.h. Both are
+// standard files that OpenImageIO, oiiotool, browsers and OpenEXR tools read.
 //
 // Two settings (--compression, host/cli/main.cpp; the job file's "compression", host/batch.h):
-//   fast  (default) PNG: the Up filter on every row and libdeflate level 1. EXR: no
-//         compression (16 bytes a pixel). Built for time: a 1080p PNG in about 25 ms on
-//         one core, a 1080p float EXR in about 30 ms (what the copy to the file costs).
-//   small PNG: the Up filter and libdeflate level 12 (its slowest, smallest). EXR: ZIP
-//         (16 rows a block, zlib's level 4, OpenEXR's default), on one OpenEXR thread a
-//         core. Several times slower; see the README for sizes and times.
+//   fast  (default) igzip level 1: a 1080p PNG in about 10 ms on one core, a 1080p float
+//         EXR in about 50 ms of CPU (spread over the cores), about 1.6 MB where an
+//         uncompressed one is 33 MB.
+//   small libdeflate level 12: several times slower, smaller files; see the README.
 #pragma once
 
 #include <cstdint>

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <future>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -227,11 +228,20 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
         gbuffer = GBuffer(); // the old planes go first: peak memory is one G-buffer
         gbuffer.allocate(scene.image.width, scene.image.height, barycentrics, request.max_memory);
     }
+    ShadingInputs inputs = make_shading_inputs(scene, geo.view);
+    inputs.textures = textures;
+    // The kernel program (PoCL's cache, or a compile) is built on a thread while the
+    // G-buffer is rasterized; shading waits for it. Its errors surface at get().
+    std::future<void> program;
+    if (mode != ShadingMode::Vertex)
+        program = std::async(std::launch::async, [&] { shader_.prebuild(inputs, request.format); });
     // Masked materials discard fragments where visibility is resolved (GLSL's discard).
     const FragmentMask mask = make_fragment_mask(textures.get());
     CoverageIndex& coverage = coverage_;
     rasterize(geo.mesh, geo.to_clip, gbuffer, 0, mask.discard ? &mask : nullptr, &coverage);
     report.raster_ms = ms_since(raster_start);
+    if (program.valid())
+        program.get();
 
     if (!request.gbuffer_out.empty()) {
         // The file holds view-space positions and normals (what `shade` reads); a
@@ -242,8 +252,6 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
             write_gbuffer_exr(gbuffer, request.gbuffer_out);
     }
 
-    ShadingInputs inputs = make_shading_inputs(scene, geo.view);
-    inputs.textures = textures;
     if (mode == ShadingMode::Vertex) {
         Image image = shade_vertex_path(gbuffer, geo, scene, inputs, request, report, report.raster_ms);
         report.kernel_build_ms = runtime_.build_ms() - build_before;
@@ -304,7 +312,7 @@ Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* cover
                               const RenderRequest& request, RenderReport& report)
 {
     const double build_before = runtime_.build_ms();
-    Image image;
+    Image image = request.recycle ? std::move(*request.recycle) : Image{};
     image.format = request.format;
     ShadeStats stats = shader_.shade(gbuffer, inputs, image, coverage);
     report.shade_ms = stats.total_ms - (runtime_.build_ms() - build_before);

@@ -88,6 +88,9 @@ struct RenderRequest {
     size_t max_memory = size_t(8) << 30; // refuse G-buffers larger than this
     std::filesystem::path gbuffer_out;   // when set, write the G-buffer as EXR
     Interpolator interpolator = Interpolator::Host; // per-vertex mode: where colours are blended
+    // An image whose planes the per-pixel output may take over (moved from): a batch hands
+    // back the images it has written, so that a frame costs no fresh pages.
+    Image* recycle = nullptr;
 };
 
 // The extra images of compare mode: the Gouraud image (in the request's format) and the

@@ -347,6 +347,38 @@ void premultiply(ClsMaterial& m, std::vector<ClsLight>& lights, ClsFrame& frame,
     }
 }
 
+namespace {
+
+// Whether shade() tries per-tile light lists, before it knows whether they pay: more than
+// one light and some point light with a finite range (after the cutoff), or as forced.
+bool tries_light_lists(const ShadingInputs& inputs, const std::vector<float>& ranges, const ShadeOptions& options)
+{
+    if (options.light_lists >= 0)
+        return options.light_lists == 1;
+    bool finite_range = false;
+    for (size_t i = 0; i < inputs.lights.size(); ++i)
+        finite_range = finite_range || (inputs.lights[i].position[3] != 0 && std::isfinite(ranges[i]));
+    return finite_range && inputs.lights.size() > 1;
+}
+
+// The kernel variant shade() runs: the scene's (choose_variant), the chunk width, every
+// term kept when asked, and the single material premultiplied where it can be.
+KernelVariant shading_variant(const ShadingInputs& inputs, bool float_output, bool lists, int chunk,
+                              const ShadeOptions& options)
+{
+    KernelVariant variant = choose_variant(inputs, float_output, lists);
+    variant.chunk_pixels = chunk;
+    if (!options.skip_terms)
+        variant.keep_every_term();
+    if (variant.can_premultiply()) {
+        variant.premultiplied = true;
+        variant.scale_255 = !float_output && !variant.textures;
+    }
+    return variant;
+}
+
+} // namespace
+
 ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Image& out, const CoverageIndex* coverage,
                               const ShadeOptions& options)
 {
@@ -362,13 +394,10 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
 
     // Kernel-side lights carry the effective range (own range shortened by the cutoff).
     std::vector<ClsLight> lights = inputs.lights;
-    std::vector<float> ranges = effective_ranges(inputs);
-    bool finite_range = false;
-    for (size_t i = 0; i < lights.size(); ++i) {
+    const std::vector<float> ranges = effective_ranges(inputs);
+    for (size_t i = 0; i < lights.size(); ++i)
         lights[i].attenuation[3] = ranges[i];
-        finite_range = finite_range || (lights[i].position[3] != 0 && std::isfinite(ranges[i]));
-    }
-    bool lists = options.light_lists >= 0 ? options.light_lists == 1 : finite_range && lights.size() > 1;
+    bool lists = tries_light_lists(inputs, ranges, options);
 
     // The coverage index: the rasterizer's, or one pass over the material plane.
     CoverageIndex own;
@@ -400,16 +429,10 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     stats.prepare_ms = ms_since(start);
 
     const bool float_output = out.format == PixelFormat::Float;
-    KernelVariant variant = choose_variant(inputs, float_output, lists);
-    variant.chunk_pixels = chunk;
-    if (!options.skip_terms)
-        variant.keep_every_term();
+    const KernelVariant variant = shading_variant(inputs, float_output, lists, chunk, options);
     std::vector<ClsMaterial> materials = inputs.materials;
-    if (variant.can_premultiply()) {
-        variant.premultiplied = true;
-        variant.scale_255 = !float_output && !variant.textures;
+    if (variant.premultiplied)
         premultiply(materials[0], lights, frame, variant.scale_255);
-    }
     stats.variant = build_options(variant);
     if (inputs.precision == Precision::Double && !runtime_.device().fp64)
         throw input_error("precision \"double\": the device ", runtime_.device().name,
@@ -468,15 +491,31 @@ bool PixelShader::make_light_lists(const std::vector<ClsLight>& lights, const st
     return true;
 }
 
+cl::Kernel& PixelShader::kernel_for(const std::string& options)
+{
+    // One kernel object per variant, kept: creating it again costs every frame.
+    auto found = kernels_.find(options);
+    if (found == kernels_.end())
+        found = kernels_.emplace(options, runtime_.kernel("shade_pixels.cl", "shade_pixels", options)).first;
+    return found->second;
+}
+
+void PixelShader::prebuild(const ShadingInputs& inputs, PixelFormat format, const ShadeOptions& options)
+{
+    // Wide chunks depend on the G-buffer's stride; no materials and a missing fp64 are
+    // shade()'s errors to report.
+    if (options.chunk_pixels != kChunk || inputs.materials.empty() ||
+        (inputs.precision == Precision::Double && !runtime_.device().fp64))
+        return;
+    const bool lists = tries_light_lists(inputs, effective_ranges(inputs), options);
+    kernel_for(build_options(shading_variant(inputs, format == PixelFormat::Float, lists, kChunk, options)));
+}
+
 void PixelShader::launch(const ShadeOptions& options, const ClsFrame& frame,
                          const std::vector<ClsMaterial>& materials, const std::vector<ClsLight>& lights,
                          const GBuffer& g, const ShadingInputs& inputs, Image& out, ShadeStats& stats)
 {
-    // One kernel object per variant, kept: creating it again costs every frame.
-    auto found = kernels_.find(stats.variant);
-    if (found == kernels_.end())
-        found = kernels_.emplace(stats.variant, runtime_.kernel("shade_pixels.cl", "shade_pixels", stats.variant)).first;
-    cl::Kernel& kernel = found->second;
+    cl::Kernel& kernel = kernel_for(stats.variant);
     cl_call("running shade_pixels", [&] {
         ShadePixelsInputs args;
         args.frame = &frame;

@@ -71,6 +71,13 @@ public:
     ShadeStats shade(const GBuffer& gbuffer, const ShadingInputs& inputs, Image& out,
                      const CoverageIndex* coverage = nullptr, const ShadeOptions& options = {});
 
+    // Builds the kernel that shade() will run for `inputs` into an image of `format`, as
+    // far as it can tell before the G-buffer exists (light lists that turn out not to pay
+    // change the variant, and shade() then builds that one). For building the program on
+    // a thread while the G-buffer is rasterized: the caller must not call shade() on this
+    // PixelShader until prebuild() has returned.
+    void prebuild(const ShadingInputs& inputs, PixelFormat format, const ShadeOptions& options = {});
+
 private:
     // Lists the chunks to shade and fills the others with the background; with lists,
     // also gathers each light tile's position bounds into lo and hi.
@@ -80,6 +87,8 @@ private:
     // they would cull almost nothing (then none are kept).
     bool make_light_lists(const std::vector<ClsLight>& lights, const std::vector<float>& lo,
                           const std::vector<float>& hi, uint32_t tiles_x, bool automatic);
+    // The kernel built with these options (built and kept on first use).
+    cl::Kernel& kernel_for(const std::string& options);
     // Runs the kernel built with stats.variant over the chunk list.
     void launch(const ShadeOptions& options, const ClsFrame& frame,
                 const std::vector<ClsMaterial>& materials, const std::vector<ClsLight>& lights,

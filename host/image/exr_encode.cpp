@@ -1,0 +1,238 @@
+// Rendered images as OpenEXR files: single-part scanline files with 32-bit float A, B,
+// G, R channels (the names' order, as OpenEXR stores them) and ZIP compression, the files
+// OpenEXR's own writer produces (OpenEXR's "OpenEXR File Layout"), with the zlib streams
+// of host/image/zlib_stream.h. Written here rather than through Imf::OutputFile for the
+// time: OpenEXR compresses with zlib, about 220 ms for a 1080p frame even at level 1, and
+// an uncompressed frame is 33 MB to write (a batch of them waits on the disk). RLE does not
+// help: after the byte split, a constant float alternates two bytes, which it cannot run.
+#include "host/image/image_encode.h"
+
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "host/common/errors.h"
+#include "host/common/parallel.h"
+#include "host/image/zlib_stream.h"
+
+namespace clshade {
+namespace {
+
+constexpr int kZipLines = 16;          // scanlines per block of OpenEXR's ZIP_COMPRESSION
+constexpr uint8_t kZipCompression = 3; // the compression attribute's value for it
+constexpr int32_t kFloatPixels = 2;    // the channel list's pixel type FLOAT
+
+void put(std::vector<uint8_t>& out, const void* data, size_t n)
+{
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    out.insert(out.end(), p, p + n);
+}
+
+// Little-endian, as every number in the file.
+template <typename T>
+void put_le(std::vector<uint8_t>& out, T value)
+{
+    uint8_t bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof(T));
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    std::reverse(bytes, bytes + sizeof(T));
+#endif
+    put(out, bytes, sizeof(T));
+}
+
+void put_attribute(std::vector<uint8_t>& out, const char* name, const char* type, const std::vector<uint8_t>& value)
+{
+    put(out, name, std::strlen(name) + 1);
+    put(out, type, std::strlen(type) + 1);
+    put_le<int32_t>(out, static_cast<int32_t>(value.size()));
+    put(out, value.data(), value.size());
+}
+
+// The header: magic number, version 2 (single-part scanline), the required attributes.
+std::vector<uint8_t> exr_header(int width, int height)
+{
+    std::vector<uint8_t> h;
+    put_le<int32_t>(h, 20000630);
+    put_le<int32_t>(h, 2);
+    std::vector<uint8_t> v;
+    for (const char* name : {"A", "B", "G", "R"}) {
+        put(v, name, 2);
+        put_le<int32_t>(v, kFloatPixels);
+        put_le<uint32_t>(v, 0); // pLinear and three reserved bytes
+        put_le<int32_t>(v, 1);  // x sampling
+        put_le<int32_t>(v, 1);  // y sampling
+    }
+    v.push_back(0);
+    put_attribute(h, "channels", "chlist", v);
+    put_attribute(h, "compression", "compression", {kZipCompression});
+    v.clear();
+    for (int32_t x : {0, 0, width - 1, height - 1})
+        put_le<int32_t>(v, x);
+    put_attribute(h, "dataWindow", "box2i", v);
+    put_attribute(h, "displayWindow", "box2i", v);
+    put_attribute(h, "lineOrder", "lineOrder", {0}); // increasing y
+    v.clear();
+    put_le<float>(v, 1.0f);
+    put_attribute(h, "pixelAspectRatio", "float", v);
+    v.clear();
+    put_le<float>(v, 0.0f), put_le<float>(v, 0.0f);
+    put_attribute(h, "screenWindowCenter", "v2f", v);
+    v.clear();
+    put_le<float>(v, 1.0f);
+    put_attribute(h, "screenWindowWidth", "float", v);
+    h.push_back(0); // end of the header
+    return h;
+}
+
+// One scanline's values of channel k (0 A, 1 B, 2 G, 3 R) as little-endian float bytes:
+// a float image's plane row itself, an RGBA8 one's as value / 255 in `scratch`.
+const uint8_t* channel_row(const Image& image, int k, int y, std::vector<float>& scratch)
+{
+    const size_t i = image.index(0, y);
+    const float* row = nullptr;
+    if (image.format == PixelFormat::Float) {
+        const float* plane[4] = {image.a.data(), image.b.data(), image.g.data(), image.r.data()};
+        row = plane[k] + i;
+    } else {
+        scratch.resize(image.width);
+        const int shift = 8 * (3 - k); // A is the highest byte, R the lowest
+        for (int x = 0; x < image.width; ++x)
+            scratch[x] = ((image.rgba8[i + x] >> shift) & 0xFF) / 255.0f;
+        row = scratch.data();
+    }
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    if (row != scratch.data())
+        scratch.assign(row, row + image.width);
+    for (float& v : scratch) {
+        uint8_t* b = reinterpret_cast<uint8_t*>(&v);
+        std::reverse(b, b + 4);
+    }
+    row = scratch.data();
+#endif
+    return reinterpret_cast<const uint8_t*>(row);
+}
+
+// OpenEXR's ZIP preprocessing (ImfZip.cpp), first half: the block's bytes are split into
+// the even ones and the odd ones. A row has an even number of bytes, so the block's even
+// bytes are each row's even bytes in turn: n bytes of `row` go to *even and *odd.
+void split_bytes(const uint8_t* row, size_t n, uint8_t*& even, uint8_t*& odd)
+{
+    size_t i = 0;
+#if defined(__SSE2__)
+    const __m128i low = _mm_set1_epi16(0x00FF);
+    for (; i + 32 <= n; i += 32) {
+        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i));
+        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i + 16));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(even),
+                         _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low)));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(odd), _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8)));
+        even += 16, odd += 16;
+    }
+#endif
+    for (; i < n; i += 2)
+        *even++ = row[i], *odd++ = row[i + 1];
+}
+
+// The second half: each byte replaced by its difference from the one before, plus 128
+// (modulo 256); the first stays.
+void predict(const uint8_t* split, size_t n, uint8_t* out)
+{
+    out[0] = split[0];
+    size_t i = 1;
+#if defined(__SSE2__)
+    const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
+    for (; i + 16 <= n; i += 16) {
+        const __m128i now = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split + i));
+        const __m128i before = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split + i - 1));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm_xor_si128(_mm_sub_epi8(now, before), bias));
+    }
+#endif
+    for (; i < n; ++i)
+        out[i] = static_cast<uint8_t>(split[i] - split[i - 1] + 128);
+}
+
+// One block: scanlines [y, y + lines), each as its A, B, G and R values. Stored
+// uncompressed where the stream would not be smaller (as OpenEXR does; readers tell the
+// two apart by the size). The buffers are the thread's, kept: fresh ones would cost their
+// page faults at every block.
+std::vector<uint8_t> encode_block(const Image& image, int y, int lines, Compression c)
+{
+    const size_t row = sizeof(float) * image.width;
+    const size_t n = 4 * row * lines;
+    thread_local std::vector<float> scratch;
+    thread_local std::vector<uint8_t> split, predicted;
+    thread_local std::unique_ptr<uint8_t[]> stream;
+    thread_local size_t capacity = 0;
+    split.resize(n), predicted.resize(n);
+    uint8_t* even = split.data();
+    uint8_t* odd = split.data() + n / 2;
+    for (int l = 0; l < lines; ++l)
+        for (int k = 0; k < 4; ++k)
+            split_bytes(channel_row(image, k, y + l, scratch), row, even, odd);
+    predict(split.data(), n, predicted.data());
+    if (capacity < zlib_bound(n)) {
+        capacity = zlib_bound(n);
+        stream.reset(new uint8_t[capacity]);
+    }
+    const size_t size = zlib_compress(predicted.data(), n, c, stream.get(), capacity);
+    if (size < n)
+        return std::vector<uint8_t>(stream.get(), stream.get() + size);
+    std::vector<uint8_t> raw;
+    raw.reserve(n);
+    for (int l = 0; l < lines; ++l)
+        for (int k = 0; k < 4; ++k) {
+            const uint8_t* bytes = channel_row(image, k, y + l, scratch);
+            raw.insert(raw.end(), bytes, bytes + row);
+        }
+    return raw;
+}
+
+} // namespace
+
+EncodedFile encode_exr(const Image& image, Compression c)
+{
+    const int w = image.width, h = image.height;
+    CLS_CHECK(w > 0 && h > 0);
+    const int per_block = kZipLines;
+    const int blocks = (h + per_block - 1) / per_block;
+    std::vector<std::vector<uint8_t>> data(blocks);
+    const int threads = std::min(worker_threads(), blocks);
+    run_parallel(threads, [&](int t) {
+        for (int b = t; b < blocks; b += threads)
+            data[b] = encode_block(image, b * per_block, std::min(per_block, h - b * per_block), c);
+    });
+    // The header, the offset table (each block's position in the file), then each block
+    // led by its first scanline and its size.
+    const std::vector<uint8_t> header = exr_header(w, h);
+    size_t size = header.size() + sizeof(uint64_t) * blocks;
+    std::vector<uint8_t> table;
+    for (const std::vector<uint8_t>& d : data) {
+        put_le<uint64_t>(table, size);
+        size += 8 + d.size();
+    }
+    EncodedFile file;
+    file.data.reset(new uint8_t[size]);
+    file.size = size;
+    uint8_t* p = file.data.get();
+    std::memcpy(p, header.data(), header.size());
+    p += header.size();
+    std::memcpy(p, table.data(), table.size());
+    p += table.size();
+    std::vector<uint8_t> lead;
+    for (int b = 0; b < blocks; ++b) {
+        lead.clear();
+        put_le<int32_t>(lead, b * per_block);
+        put_le<int32_t>(lead, static_cast<int32_t>(data[b].size()));
+        std::memcpy(p, lead.data(), 8);
+        std::memcpy(p + 8, data[b].data(), data[b].size());
+        p += 8 + data[b].size();
+    }
+    return file;
+}
+
+} // namespace clshade
