@@ -7,7 +7,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(clshade_test_support STATIC test_support.cpp)
+add_library(clshade_test_support STATIC test_support.cpp mapping_assets.cpp)
 # The tests write and read their own image files with OpenImageIO (the clshade libraries
 # reach it through its module only).
 target_link_libraries(clshade_test_support PUBLIC clshade_testing GTest::gtest OpenImageIO::OpenImageIO clshade_warnings)

@@ -37,7 +37,7 @@ endforeach()
 find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
 
-add_executable(clshade-glref glref.cpp)
+add_executable(clshade-glref glref.cpp mtl_reader.cpp tangent_frame.cpp)
 target_compile_features(clshade-glref PRIVATE cxx_std_17)
 target_compile_options(clshade-glref PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

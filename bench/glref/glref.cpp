@@ -36,6 +36,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -55,6 +56,9 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
+
+#include "mtl_reader.h"
+#include "tangent_frame.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -138,6 +142,10 @@ struct Light {
 //   modulate: colour = Ke + lit * T        replace: colour = T (unlit)
 //   T = texture(base) [* or + texture(second)]
 //   mask: if (texture(mask).r < maskThreshold) shade; else discard;
+// "mapping": how the material's normal or height map perturbs the surface.
+enum class Mapping { None, Normal, Bump, Parallax, Occlusion, Relief };
+constexpr const char* kMappingNames[] = {"none", "normal", "bump", "parallax", "occlusion", "relief"};
+
 struct Material {
     std::string name = "default";
     glm::dvec4 Ke{0, 0, 0, 0}, Ka{0.2, 0.2, 0.2, 0}, Kd{0.8, 0.5, 0.3, 0}, Ks{0.5, 0.5, 0.5, 0};
@@ -148,7 +156,15 @@ struct Material {
     bool replace = false; // "texture_mode": "replace" (else "modulate")
     bool clamp = false;   // "wrap": "clamp" -> GL_CLAMP_TO_EDGE (else GL_REPEAT)
     bool nearest = false; // "filter": "nearest" -> GL_NEAREST (else GL_LINEAR)
-    bool usesUvs() const { return !baseMap.empty() || !maskMap.empty(); }
+    bool maskInvert = false; // MTL map_d (opacity): discard where texture(mask).r < maskThreshold
+    // Surface mapping (the mapping specification, /work/mapping_spec.md in the project).
+    fs::path normalMap, heightMap;
+    bool normalMapFlipY = false; // "normal_map_y": "-y" (DirectX convention)
+    Mapping mapping = Mapping::None;
+    double bumpMultiplier = 1, heightScale = 0.05;
+    int layers = 32, refinement = 5;
+    bool usesUvs() const { return !baseMap.empty() || !maskMap.empty() || mapping != Mapping::None; }
+    bool usesTangents() const { return mapping != Mapping::None; }
 };
 
 struct Camera {
@@ -161,9 +177,30 @@ enum class Cull { None, Back, Front };
 struct Object {
     fs::path mesh; // resolved against the scene file's folder
     Material material;
+    // Per-face materials from the OBJ's MTL files: faceGroup[k] is the index in faceMaterials
+    // of the OBJ's k-th face. Empty: `material` for every face.
+    std::vector<Material> faceMaterials;
+    std::vector<int> faceGroup;
+    bool usesUvs() const;
+    bool usesTangents() const;
     glm::dmat4 model{1.0}; // translate * rotate * scale
     Cull cull = Cull::None;
 };
+
+bool Object::usesUvs() const
+{
+    bool any = faceMaterials.empty() && material.usesUvs();
+    for (const Material& m : faceMaterials)
+        any = any || m.usesUvs();
+    return any;
+}
+bool Object::usesTangents() const
+{
+    bool any = faceMaterials.empty() && material.usesTangents();
+    for (const Material& m : faceMaterials)
+        any = any || m.usesTangents();
+    return any;
+}
 
 struct Scene {
     int width = 1280, height = 720;
@@ -265,43 +302,245 @@ bool readChoice(const json& j, const char* key, const char* first, const char* s
     return v == second;
 }
 
-Material readMaterial(const json& j, const std::string& where, const fs::path& folder)
+// An integer in [lo, hi] at j[key], or def.
+int readInteger(const json& j, const char* key, int def, int lo, int hi, const std::string& where)
 {
+    if (!j.contains(key))
+        return def;
+    const json& v = j[key];
+    if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < lo ||
+        v.get<double>() > hi) {
+        throw Error(where + "." + key + ": got " + v.dump() + ", expected an integer from " + std::to_string(lo) +
+                    " to " + std::to_string(hi));
+    }
+    return v.get<int>();
+}
+
+// The mapping fields of a material (the mapping specification's table), on top of `m`.
+void readMapping(const json& j, const std::string& where, const fs::path& folder, Material& m)
+{
+    auto map = [&](const char* key, fs::path& out) {
+        if (!j.contains(key))
+            return;
+        const std::string file = readString(j, key, "", where);
+        out = file.empty() ? fs::path()
+                           : (fs::path(file).is_absolute() ? fs::path(file) : folder / file).lexically_normal();
+    };
+    map("normal_map", m.normalMap);
+    map("height_map", m.heightMap);
+    if (j.contains("normal_map_y")) {
+        const std::string y = readString(j, "normal_map_y", "+y", where);
+        if (y != "+y" && y != "-y")
+            throw Error(where + ".normal_map_y: got \"" + y + "\", expected \"+y\" or \"-y\"");
+        m.normalMapFlipY = y == "-y";
+    }
+    if (j.contains("mapping")) {
+        const std::string v = readString(j, "mapping", "none", where);
+        const auto* end = std::end(kMappingNames);
+        const auto* it = std::find_if(std::begin(kMappingNames), end, [&](const char* n) { return v == n; });
+        if (it == end) {
+            throw Error(where + ".mapping: got \"" + v +
+                        "\", expected \"none\", \"normal\", \"bump\", \"parallax\", \"occlusion\" or \"relief\"");
+        }
+        m.mapping = Mapping(it - std::begin(kMappingNames));
+    }
+    m.bumpMultiplier = readNumber(j, "bump_multiplier", m.bumpMultiplier, where);
+    if (!(m.bumpMultiplier > 0) || !std::isfinite(m.bumpMultiplier))
+        throw Error(where + ".bump_multiplier: got " + j["bump_multiplier"].dump() + ", expected a number > 0");
+    m.heightScale = readNumber(j, "height_scale", m.heightScale, where);
+    if (!(m.heightScale >= 0) || !std::isfinite(m.heightScale))
+        throw Error(where + ".height_scale: got " + j["height_scale"].dump() + ", expected a number >= 0");
+    m.layers = readInteger(j, "layers", m.layers, 1, 256, where);
+    m.refinement = readInteger(j, "refinement", m.refinement, 0, 16, where);
+}
+
+// A mapped material's maps: normal needs normal_map, the others height_map.
+void checkMappingMaps(const Material& m, const std::string& where)
+{
+    if (m.mapping == Mapping::Normal && m.normalMap.empty())
+        throw Error(where + ".mapping: \"normal\" needs a normal_map");
+    if (m.mapping != Mapping::None && m.mapping != Mapping::Normal && m.heightMap.empty()) {
+        throw Error(where + ".mapping: \"" + kMappingNames[int(m.mapping)] + "\" needs a height_map");
+    }
+}
+
+// Reads a scene material on top of `m` (the defaults, or an MTL material for from_mtl).
+Material readMaterial(const json& j, const std::string& where, const fs::path& folder, Material m = Material{})
+{
+    if (j.is_object() && j.contains("from_mtl") && j.contains("uv"))
+        throw Error(where + ".uv: not in a from_mtl material (MTL materials take the mesh's uvs)");
     checkKeys(j, where,
               {"name", "Ke", "Ka", "Kd", "Ks", "shininess", "base_map", "second_map", "mask_map", "combine",
-               "mask_threshold", "texture_mode", "wrap", "filter", "uv"});
-    Material m;
+               "mask_threshold", "texture_mode", "wrap", "filter", "uv", "normal_map", "normal_map_y", "height_map",
+               "mapping", "bump_multiplier", "height_scale", "layers", "refinement", "from_mtl"});
     m.name = readString(j, "name", "", where);
     m.Ke = readVec(j, "Ke", m.Ke, where);
     m.Ka = readVec(j, "Ka", m.Ka, where);
     m.Kd = readVec(j, "Kd", m.Kd, where);
     m.Ks = readVec(j, "Ks", m.Ks, where);
     m.shininess = readNumber(j, "shininess", m.shininess, where);
-    auto map = [&](const char* key) -> fs::path {
+    auto map = [&](const char* key, fs::path& out) {
+        if (!j.contains(key))
+            return;
         std::string file = readString(j, key, "", where);
-        if (file.empty())
-            return {};
-        return (fs::path(file).is_absolute() ? fs::path(file) : folder / file).lexically_normal();
+        out = file.empty() ? fs::path()
+                           : (fs::path(file).is_absolute() ? fs::path(file) : folder / file).lexically_normal();
     };
-    m.baseMap = map("base_map");
-    m.secondMap = map("second_map");
-    m.maskMap = map("mask_map");
+    map("base_map", m.baseMap);
+    map("second_map", m.secondMap);
+    map("mask_map", m.maskMap);
     if (!m.secondMap.empty() && m.baseMap.empty()) {
         throw Error(where + ".second_map: needs a base_map to combine with");
     }
-    m.combineAdd = readChoice(j, "combine", "multiply", "add", where);
+    m.combineAdd = j.contains("combine") ? readChoice(j, "combine", "multiply", "add", where) : m.combineAdd;
     m.maskThreshold = readNumber(j, "mask_threshold", m.maskThreshold, where);
     if (!(m.maskThreshold >= 0 && m.maskThreshold <= 1)) {
         throw Error(where + ".mask_threshold: expected a number in [0, 1], got " + std::to_string(m.maskThreshold));
     }
-    m.replace = readChoice(j, "texture_mode", "modulate", "replace", where);
-    m.clamp = readChoice(j, "wrap", "repeat", "clamp", where);
-    m.nearest = readChoice(j, "filter", "linear", "nearest", where);
+    m.replace = j.contains("texture_mode") ? readChoice(j, "texture_mode", "modulate", "replace", where) : m.replace;
+    m.clamp = j.contains("wrap") ? readChoice(j, "wrap", "repeat", "clamp", where) : m.clamp;
+    m.nearest = j.contains("filter") ? readChoice(j, "filter", "linear", "nearest", where) : m.nearest;
     // Generated mappings are clshade's own; ignoring the key would render a different image.
     if (readString(j, "uv", "mesh", where) != "mesh") {
         throw Error(where + ".uv: only \"mesh\" (the file's texture coordinates) is supported");
     }
+    readMapping(j, where, folder, m);
+    checkMappingMaps(m, where);
     return m;
+}
+
+std::string lower(std::string s)
+{
+    for (char& c : s)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+// The material an OBJ's `usemtl name` gives: the first of its libraries that defines it, or
+// the from_mtl entry that overrides it.
+Material fromMtl(const glref::MtlMaterial& mtl, const glref::MtlLibrary& lib);
+template <class Libraries>
+Material objMaterial(const std::string& name, const glref::ObjMaterials& om, Libraries& mtl, const fs::path& obj)
+{
+    std::string names;
+    for (const fs::path& file : om.libraries) {
+        const glref::MtlLibrary& lib = mtl.library(file);
+        if (const glref::MtlMaterial* m = lib.find(name)) {
+            auto it = mtl.overrides.find({lib.file, name});
+            Material out = it != mtl.overrides.end() ? it->second : fromMtl(*m, lib);
+            checkMappingMaps(out, lib.file.string() + ": " + name);
+            return out;
+        }
+        names += (names.empty() ? "" : ", ") + file.string();
+    }
+    throw Error(obj.string() + ": usemtl " + name + ": no such material in " + names);
+}
+
+// An MTL material as a scene material, as clshade's README ("OBJ and MTL materials") defines
+// it: starting from clshade's default material (Ke (0,0,0,1), Ka 0.2, Kd 0.8, Ks 0.5, alphas
+// 0, shininess 32), Ka/Kd/Ks/Ke set RGB, d sets Ke's alpha (default 1), map_Kd is base_map,
+// map_d an inverted mask (discard where r < 0.5), norm gives normal_map and mapping
+// "normal", map_bump/bump gives height_map, bump_multiplier and mapping "bump".
+Material fromMtl(const glref::MtlMaterial& mtl, const glref::MtlLibrary& lib)
+{
+    Material m;
+    m.name = lib.file.filename().string() + ":" + mtl.name;
+    m.Ke = {0, 0, 0, 1};
+    m.Ka = {0.2, 0.2, 0.2, 0};
+    m.Kd = {0.8, 0.8, 0.8, 0};
+    m.Ks = {0.5, 0.5, 0.5, 0};
+    auto rgb = [](const std::optional<glm::dvec3>& c, glm::dvec4& k) {
+        if (c)
+            k = glm::dvec4(*c, k.a);
+    };
+    rgb(mtl.Ka, m.Ka);
+    rgb(mtl.Kd, m.Kd);
+    rgb(mtl.Ks, m.Ks);
+    rgb(mtl.Ke, m.Ke);
+    m.Ke.a = mtl.opacity.value_or(1.0);
+    m.shininess = mtl.Ns.value_or(m.shininess);
+    m.clamp = mtl.clamp.value_or(false);
+    m.baseMap = mtl.mapKd;
+    if (!mtl.mapD.empty()) {
+        m.maskMap = mtl.mapD;
+        m.maskInvert = true;
+        m.maskThreshold = 0.5;
+    }
+    m.normalMap = mtl.norm;
+    m.heightMap = mtl.bump;
+    m.bumpMultiplier = mtl.bumpMultiplier;
+    m.mapping = !mtl.norm.empty() ? Mapping::Normal : !mtl.bump.empty() ? Mapping::Bump : Mapping::None;
+    return m;
+}
+
+// The scene's MTL libraries, each read once, and the from_mtl entries of "materials" by
+// (MTL file, material name).
+struct MtlMaterials {
+    std::map<fs::path, glref::MtlLibrary> libraries;
+    std::map<std::pair<fs::path, std::string>, Material> overrides;
+    const glref::MtlLibrary& library(const fs::path& file)
+    {
+        const fs::path key = fs::absolute(file).lexically_normal();
+        auto it = libraries.find(key);
+        if (it == libraries.end())
+            it = libraries.emplace(key, glref::readMtl(key)).first;
+        return it->second;
+    }
+};
+
+// "materials", in order. An entry with "from_mtl" starts from that MTL file's material of
+// its name and replaces the fields it gives; it also overrides that material where an OBJ
+// uses it.
+std::vector<Material> readMaterials(const json& j, const fs::path& folder, MtlMaterials& mtl)
+{
+    std::vector<Material> out;
+    if (!j.contains("materials"))
+        return out;
+    if (!j["materials"].is_array())
+        throw Error("materials: expected an array");
+    for (size_t i = 0; i < j["materials"].size(); ++i) {
+        const json& m = j["materials"][i];
+        const std::string where = "materials[" + std::to_string(i) + "]";
+        if (!m.is_object() || !m.contains("from_mtl")) {
+            out.push_back(readMaterial(m, where, folder));
+            continue;
+        }
+        const std::string file = readString(m, "from_mtl", "", where);
+        const glref::MtlLibrary& lib = mtl.library(fs::path(file).is_absolute() ? fs::path(file) : folder / file);
+        const std::string name = readString(m, "name", "", where);
+        const glref::MtlMaterial* found = lib.find(name);
+        if (!found)
+            throw Error(where + ".name: no material \"" + name + "\" in " + lib.file.string());
+        out.push_back(readMaterial(m, where, folder, fromMtl(*found, lib)));
+        mtl.overrides[{lib.file, name}] = out.back();
+    }
+    return out;
+}
+
+// An object without a material (or with "mtl") on an OBJ with mtllib statements: its faces
+// take the materials their usemtl names (overridden by from_mtl entries). Without mtllib the
+// object keeps its material, unless it asked for "mtl" (`required`).
+void bindObjMaterials(Object& obj, bool required, MtlMaterials& mtl, const std::string& where)
+{
+    const std::string ext = lower(obj.mesh.extension().string());
+    if (ext != ".obj" || !fs::is_regular_file(obj.mesh)) {
+        if (required)
+            throw Error(where + ".material: \"mtl\" needs an OBJ file with mtllib, got " + obj.mesh.string());
+        return;
+    }
+    const glref::ObjMaterials om = glref::scanObjMaterials(obj.mesh);
+    if (om.libraries.empty()) {
+        if (required)
+            throw Error(where + ".material: \"mtl\", but " + obj.mesh.string() + " has no mtllib");
+        return;
+    }
+    std::map<std::string, int> groups; // usemtl name -> index in faceMaterials
+    for (const std::string& name : om.faceMaterial) {
+        auto [it, inserted] = groups.try_emplace(name, int(obj.faceMaterials.size()));
+        if (inserted)
+            obj.faceMaterials.push_back(name.empty() ? obj.material : objMaterial(name, om, mtl, obj.mesh));
+        obj.faceGroup.push_back(it->second);
+    }
 }
 
 Scene loadScene(const fs::path& file)
@@ -372,22 +611,16 @@ Scene loadScene(const fs::path& file)
         }
     }
 
+    MtlMaterials mtl;
+    const fs::path folder = file.parent_path();
+    std::vector<Material> materialList = readMaterials(j, folder, mtl);
     std::map<std::string, Material> materials;
-    if (j.contains("materials")) {
-        if (!j["materials"].is_array())
-            throw Error("materials: expected an array");
-        for (size_t i = 0; i < j["materials"].size(); ++i) {
-            const json& m = j["materials"][i];
-            std::string where = "materials[" + std::to_string(i) + "]";
-            Material material = readMaterial(m, where, file.parent_path());
-            materials[material.name] = material;
-        }
-    }
+    for (const Material& m : materialList)
+        materials[m.name] = m;
 
     if (!j.contains("objects") || !j["objects"].is_array() || j["objects"].empty()) {
         throw Error(file.string() + ": \"objects\" must be a non-empty array");
     }
-    const fs::path folder = file.parent_path();
     for (size_t i = 0; i < j["objects"].size(); ++i) {
         const json& o = j["objects"][i];
         std::string where = "objects[" + std::to_string(i) + "]";
@@ -397,13 +630,18 @@ Scene loadScene(const fs::path& file)
         if (mesh.empty())
             throw Error(where + ".mesh: missing");
         obj.mesh = (fs::path(mesh).is_absolute() ? fs::path(mesh) : folder / mesh).lexically_normal();
-        if (o.contains("material")) {
-            std::string name = readString(o, "material", "", where);
+        const std::string name = readString(o, "material", "", where);
+        if (o.contains("material") && name != "mtl") {
             auto it = materials.find(name);
             if (it == materials.end()) {
                 throw Error(where + ".material: no material named \"" + name + "\" in \"materials\"");
             }
             obj.material = it->second;
+        } else {
+            // Faces before the first usemtl take the scene's first material.
+            if (!materialList.empty())
+                obj.material = materialList.front();
+            bindObjMaterials(obj, name == "mtl", mtl, where);
         }
         if (o.contains("transform"))
             obj.model = readTransform(o["transform"], where + ".transform");
@@ -447,12 +685,27 @@ using OmTriMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 // halfedges, so textured meshes are read as polygons and triangulated here.
 using OmPolyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 
+// How a mesh is read: with uvs (textured or mapped materials), with tangents (mapped
+// materials; needs uvs), and with the triangles grouped by `faceGroup` (per-face materials:
+// the group of each of the file's faces, in order).
+struct MeshOptions {
+    bool withUvs = false, withTangents = false;
+    std::vector<int> faceGroup;
+    bool operator<(const MeshOptions& o) const
+    {
+        return std::tie(withUvs, withTangents, faceGroup) < std::tie(o.withUvs, o.withTangents, o.faceGroup);
+    }
+};
+
 struct Mesh {
-    // Interleaved position.xyz, normal.xyz and, when withUvs, uv: `stride` floats a vertex.
+    // Interleaved position.xyz, normal.xyz, then uv when withUvs, then tangent.xyzw (w: the
+    // handedness) when withTangents: `stride` floats a vertex.
     std::vector<float> vertices;
-    std::vector<uint32_t> indices;
-    bool withUvs = false;
-    size_t stride() const { return withUvs ? 8 : 6; }
+    std::vector<uint32_t> indices; // sorted by group
+    // groupStart[g] .. groupStart[g + 1]: the indices of the triangles of face group g.
+    std::vector<size_t> groupStart;
+    bool withUvs = false, withTangents = false;
+    size_t stride() const { return 6 + (withUvs ? 2 : 0) + (withTangents ? 4 : 0); }
     size_t vertexCount() const { return vertices.size() / stride(); }
     size_t triangleCount() const { return indices.size() / 3; }
     glm::dvec3 position(size_t v) const
@@ -462,16 +715,55 @@ struct Mesh {
     }
 };
 
+// Area-weighted normals over the welded triangles (OpenMesh vertex indices, 3 each): the sum
+// of the unnormalised face cross products, normalised; a vertex in no triangle gets +Z.
+template <class OmMesh>
+std::vector<glm::dvec3> areaWeightedNormals(const OmMesh& om, const std::vector<uint32_t>& triangles)
+{
+    auto point = [&](uint32_t v) {
+        const auto& p = om.point(typename OmMesh::VertexHandle(int(v)));
+        return glm::dvec3(p[0], p[1], p[2]);
+    };
+    std::vector<glm::dvec3> normals(om.n_vertices(), glm::dvec3(0));
+    for (size_t t = 0; t < triangles.size(); t += 3) {
+        uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
+        glm::dvec3 n = glm::cross(point(b) - point(a), point(c) - point(a)); // length = 2 * area
+        normals[a] += n;
+        normals[b] += n;
+        normals[c] += n;
+    }
+    return normals;
+}
+
+// The triangles of `triangles` (3 indices each) reordered by group; groupStart as in Mesh.
+void sortByGroup(std::vector<uint32_t>& triangles, const std::vector<int>& triangleGroup, size_t groups,
+                 std::vector<size_t>& groupStart)
+{
+    std::vector<uint32_t> sorted;
+    sorted.reserve(triangles.size());
+    groupStart.assign(1, 0);
+    for (size_t g = 0; g < groups; ++g) {
+        for (size_t t = 0; t < triangleGroup.size(); ++t) {
+            if (triangleGroup[t] == int(g))
+                sorted.insert(sorted.end(), triangles.begin() + 3 * t, triangles.begin() + 3 * t + 3);
+        }
+        groupStart.push_back(sorted.size());
+    }
+    triangles.swap(sorted);
+}
+
 // Loads any format OpenMesh reads; polygons become fans from their first corner (as TriMesh
 // does). Normals from the file are used (normalised) when it has them; otherwise area-weighted
 // vertex normals are computed: the sum of the unnormalised face cross products around each
 // vertex, normalised. With `withUvs`, texture coordinates come from the file, per corner (OBJ
 // vt) or per vertex, and a vertex whose corners have different ones is split into one vertex
 // per distinct coordinate (normals stay those of the welded vertex, so seams stay invisible);
-// a file without any is an error.
+// a file without any is an error. With `withTangents`, each vertex gets its tangent frame
+// (tangent_frame.h), which splits the vertices where mirrored uvs meet.
 template <class OmMesh>
-Mesh loadMeshAs(const fs::path& path, bool withUvs)
+Mesh loadMeshAs(const fs::path& path, const MeshOptions& options)
 {
+    const bool withUvs = options.withUvs;
     OmMesh om;
     om.request_vertex_normals();
     om.request_vertex_texcoords2D();
@@ -492,7 +784,13 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
     if (withUvs && !cornerUvs && !vertexUvs) {
         throw Error("mesh " + path.string() +
                     " has no texture coordinates, and its material maps "
-                    "a texture");
+                    "a texture or uses a mapping");
+    }
+    const bool grouped = !options.faceGroup.empty();
+    if (grouped && options.faceGroup.size() != om.n_faces()) {
+        throw Error("mesh " + path.string() + ": OpenMesh read " + std::to_string(om.n_faces()) +
+                    " faces of its " + std::to_string(options.faceGroup.size()) +
+                    " f lines, so its usemtl materials cannot be assigned");
     }
 
     // Output vertices: one per distinct (OpenMesh vertex, uv) pair; source[] is the former.
@@ -500,6 +798,7 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
     std::vector<int> source;
     std::vector<glm::vec2> uvs;
     std::vector<uint32_t> triangles; // OpenMesh vertex indices, 3 per triangle
+    std::vector<int> triangleGroup;
     auto addVertex = [&](int v, glm::vec2 uv) {
         auto [it, inserted] = remap.try_emplace(std::make_tuple(v, uv.x, uv.y), uint32_t(source.size()));
         if (inserted) {
@@ -515,6 +814,7 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
     }
     Mesh mesh;
     mesh.withUvs = withUvs;
+    mesh.withTangents = options.withTangents;
     mesh.indices.reserve(3 * om.n_faces());
     std::vector<uint32_t> corners, cornerSources;
     for (auto f : om.faces()) {
@@ -534,9 +834,10 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
         for (size_t k = 1; k + 1 < corners.size(); ++k) {
             mesh.indices.insert(mesh.indices.end(), {corners[0], corners[k], corners[k + 1]});
             triangles.insert(triangles.end(), {cornerSources[0], cornerSources[k], cornerSources[k + 1]});
+            triangleGroup.push_back(grouped ? options.faceGroup[size_t(f.idx())] : 0);
         }
     }
-    // Vertices in no face still count for the framing camera, as they did before.
+    // Vertices in no face still count for the framing camera.
     std::vector<bool> used(om.n_vertices(), false);
     for (int v : source)
         used[size_t(v)] = true;
@@ -548,18 +849,7 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
     // Area-weighted normals over the welded mesh, needed where the file has none. OpenMesh also
     // adds vertices of its own (copies of a vertex on a "complex edge") that get no file normal:
     // those use these too.
-    auto point = [&](uint32_t v) {
-        const auto& p = om.point(typename OmMesh::VertexHandle(int(v)));
-        return glm::dvec3(p[0], p[1], p[2]);
-    };
-    std::vector<glm::dvec3> normals(om.n_vertices(), glm::dvec3(0));
-    for (size_t t = 0; t < triangles.size(); t += 3) {
-        uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
-        glm::dvec3 n = glm::cross(point(b) - point(a), point(c) - point(a)); // length = 2 * area
-        normals[a] += n;
-        normals[b] += n;
-        normals[c] += n;
-    }
+    std::vector<glm::dvec3> normals = areaWeightedNormals(om, triangles);
     size_t computed = 0;
     for (auto v : om.vertices()) {
         glm::dvec3& n = normals[v.idx()];
@@ -572,19 +862,49 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
         double len = glm::length(n);
         n = len > 0 ? n / len : glm::dvec3(0, 0, 1); // a vertex in no triangle
     }
+    auto point = [&](int v) {
+        const auto& p = om.point(typename OmMesh::VertexHandle(v));
+        return glm::dvec3(p[0], p[1], p[2]);
+    };
+
+    // Tangents, on the vertices split at uv seams; a mirrored-uv vertex is split again.
+    glref::TangentFrame frame;
+    if (options.withTangents) {
+        glref::TangentInput in;
+        for (size_t i = 0; i < source.size(); ++i) {
+            in.positions.push_back(point(source[i]));
+            in.normals.push_back(normals[size_t(source[i])]);
+            in.uvs.push_back(glm::dvec2(uvs[i]));
+        }
+        in.triangles = mesh.indices;
+        frame = glref::computeTangents(in);
+        mesh.indices = frame.triangles;
+    } else {
+        for (uint32_t i = 0; i < source.size(); ++i)
+            frame.source.push_back(i);
+    }
+    sortByGroup(mesh.indices, triangleGroup, grouped ? size_t(*std::max_element(options.faceGroup.begin(),
+                                                                                options.faceGroup.end())) + 1
+                                                     : 1,
+                mesh.groupStart);
 
     const size_t stride = mesh.stride();
-    mesh.vertices.resize(stride * source.size());
-    for (size_t i = 0; i < source.size(); ++i) {
+    mesh.vertices.resize(stride * frame.source.size());
+    for (size_t i = 0; i < frame.source.size(); ++i) {
         float* out = &mesh.vertices[stride * i];
-        const glm::dvec3 p = point(uint32_t(source[i])), n = normals[size_t(source[i])];
+        const size_t split = frame.source[i];
+        const glm::dvec3 p = point(source[split]), n = normals[size_t(source[split])];
         for (int k = 0; k < 3; ++k) {
             out[k] = float(p[k]);
             out[3 + k] = float(n[k]);
         }
         if (withUvs) {
-            out[6] = uvs[i].x;
-            out[7] = uvs[i].y;
+            out[6] = uvs[split].x;
+            out[7] = uvs[split].y;
+        }
+        if (options.withTangents) {
+            for (int k = 0; k < 4; ++k)
+                out[8 + k] = float(frame.tangents[i][k]);
         }
     }
     std::cerr << "mesh " << path.string() << ": " << mesh.vertexCount() << " vertices";
@@ -592,6 +912,8 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
         std::cerr << " (" << om.n_vertices() << " before splitting at texture seams), uvs per "
                   << (cornerUvs ? "corner" : "vertex");
     }
+    if (options.withTangents)
+        std::cerr << ", tangents (" << frame.splitVertices << " vertices split at mirrored uvs)";
     std::cerr << ", " << mesh.triangleCount() << " triangles, normals ";
     if (!fileNormals) {
         std::cerr << "computed (area-weighted)\n";
@@ -601,10 +923,13 @@ Mesh loadMeshAs(const fs::path& path, bool withUvs)
     return mesh;
 }
 
-// Untextured meshes are read as before texturing existed (TriMesh); textured ones as polygons.
-Mesh loadMesh(const fs::path& path, bool withUvs)
+// Meshes with uvs or per-face materials are read as polygons; the others as triangles
+// (OpenMesh's TriMesh), as before uvs existed.
+Mesh loadMesh(const fs::path& path, const MeshOptions& options)
 {
-    return withUvs ? loadMeshAs<OmPolyMesh>(path, true) : loadMeshAs<OmTriMesh>(path, false);
+    if (options.withUvs || !options.faceGroup.empty())
+        return loadMeshAs<OmPolyMesh>(path, options);
+    return loadMeshAs<OmTriMesh>(path, options);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -713,7 +1038,7 @@ vec4 shade(vec3 P, vec3 n) { return addLights(uKe, P, n); }
 
 // The samplers of the fragment shaders. Texture unit 0: base, 1: second, 2: mask.
 const char* kTextureGlsl = R"(
-#if defined(BASE_MAP) || defined(MASK_MAP)
+#if defined(BASE_MAP) || defined(MASK_MAP) || defined(MAPPING)
 in vec2 vUV;
 #endif
 #ifdef BASE_MAP
@@ -735,6 +1060,129 @@ vec4 textureColour(vec2 uv) {
 #ifdef MASK_MAP
 uniform sampler2D uMaskMap;
 uniform float uMaskThreshold;
+// Whether the fragment is kept: mask.r < threshold, or (MTL map_d, opacity) the opposite.
+bool maskKeeps(vec2 uv) {
+  bool below = texture(uMaskMap, uv).r < uMaskThreshold;
+#ifdef MASK_INVERT
+  return !below;
+#else
+  return below;
+#endif
+}
+#endif
+)";
+
+// Surface mapping, per pixel (the mapping specification). Texture unit 3: normal map, 4: height
+// map. MAPPING is defined with one of MAPPING_NORMAL, _BUMP, _PARALLAX, _OCCLUSION, _RELIEF;
+// NORMAL_MAP where the normal comes from the normal map (at the shifted uv for parallax,
+// occlusion and relief). The searches sample with textureLod level 0: there are no mipmaps, and
+// inside non-uniform loops implicit derivatives are undefined.
+const char* kMappingGlsl = R"(
+#ifdef MAPPING
+in vec4 vTangent;  // view space; w: the handedness
+uniform sampler2D uNormalMap;
+uniform sampler2D uHeightMap;
+uniform bool uNormalFlipY;  // normal_map_y "-y"
+uniform float uBumpMultiplier;
+uniform float uHeightScale;
+uniform int uLayers;
+uniform int uRefinement;
+
+float heightAt(vec2 uv) { return textureLod(uHeightMap, uv, 0.0).r; }
+float depthAt(vec2 uv) { return 1.0 - heightAt(uv); }
+// A tangent-space normal in view space; N where it has zero length.
+vec3 toView(vec3 nts, vec3 T, vec3 B, vec3 N) {
+  vec3 v = nts.x * T + nts.y * B + nts.z * N;
+  float l = length(v);
+  return l > 0.0 ? v / l : N;
+}
+
+bool usable(vec3 v) {
+  float l = length(v);
+  return l > 0.0 && !isinf(l) && !isnan(l);
+}
+
+// n = max(1, round(mix(layers, ceil(layers / 4), |V_ts.z|))), rounding half away from zero.
+int layerCount(float vz) {
+  float l = float(uLayers);
+  return int(max(1.0, floor(mix(l, ceil(l / 4.0), abs(vz)) + 0.5)));
+}
+
+// The search's offset P for the whole depth: V_ts.xy / max(V_ts.z, 1e-3) * height_scale.
+vec2 searchOffset(vec3 Vts) { return Vts.xy / max(Vts.z, 1e-3) * uHeightScale; }
+
+// Steep parallax with parallax occlusion's interpolation (Tatarchuk).
+vec2 occlusionUv(vec2 uv, vec3 Vts) {
+  int n = layerCount(Vts.z);
+  vec2 delta = searchOffset(Vts) / float(n);
+  float stepDepth = 1.0 / float(n);
+  vec2 uvc = uv, uvPrev = uv;
+  float layer = 0.0;
+  int i = 0;
+  while (i < n && depthAt(uvc) > layer) {
+    uvPrev = uvc;
+    uvc -= delta;
+    layer += stepDepth;
+    ++i;
+  }
+  if (i == 0) return uv;
+  float after = depthAt(uvc) - layer;
+  float before = depthAt(uvPrev) - (layer - stepDepth);
+  float wgt = after - before == 0.0 ? 0.0 : after / (after - before);
+  return uvPrev * wgt + uvc * (1.0 - wgt);
+}
+
+// Relief mapping (Policarpo): linear search, then binary refinement.
+vec2 reliefUv(vec2 uv, vec3 Vts) {
+  int n = layerCount(Vts.z);
+  vec2 P = searchOffset(Vts);
+  int found = 0;
+  for (int i = 1; i <= n; ++i) {
+    float s = float(i) / float(n);
+    if (depthAt(uv - s * P) <= s) { found = i; break; }
+  }
+  float s = 1.0;
+  if (found > 0) {
+    float lo = float(found - 1) / float(n), hi = float(found) / float(n);
+    for (int r = 0; r < uRefinement; ++r) {
+      float mid = (lo + hi) / 2.0;
+      if (depthAt(uv - mid * P) <= mid) hi = mid; else lo = mid;
+    }
+    s = hi;
+  }
+  return uv - s * P;
+}
+
+// Replaces uv (parallax, occlusion, relief) and the normal n (normal map or bump) of the pixel
+// at view-space position P. Where N, the projected tangent or the direction to the eye has no
+// length, the pixel is not mapped.
+void mapSurface(vec3 P, inout vec2 uv, inout vec3 n) {
+  if (!usable(n) || !usable(P)) return;
+  vec3 N = normalize(n);
+  vec3 t = vTangent.xyz - N * dot(N, vTangent.xyz);
+  if (!usable(t)) return;
+  vec3 T = normalize(t);
+  vec3 B = (vTangent.w < 0.0 ? -1.0 : 1.0) * cross(N, T);
+  vec3 V = normalize(-P);
+  vec3 Vts = vec3(dot(V, T), dot(V, B), dot(V, N));
+#if defined(MAPPING_BUMP)
+  vec2 d = 1.0 / vec2(textureSize(uHeightMap, 0));
+  float hu = (heightAt(uv + vec2(d.x, 0.0)) - heightAt(uv - vec2(d.x, 0.0))) / (2.0 * d.x);
+  float hv = (heightAt(uv + vec2(0.0, d.y)) - heightAt(uv - vec2(0.0, d.y))) / (2.0 * d.y);
+  n = toView(vec3(-uBumpMultiplier * hu, -uBumpMultiplier * hv, 1.0), T, B, N);
+#elif defined(MAPPING_PARALLAX)
+  uv = uv + uHeightScale * (heightAt(uv) - 0.5) * Vts.xy;
+#elif defined(MAPPING_OCCLUSION)
+  uv = occlusionUv(uv, Vts);
+#elif defined(MAPPING_RELIEF)
+  uv = reliefUv(uv, Vts);
+#endif
+#ifdef NORMAL_MAP
+  vec3 nts = 2.0 * texture(uNormalMap, uv).rgb - 1.0;
+  if (uNormalFlipY) nts.y = -nts.y;
+  n = toView(nts, T, B, N);
+#endif
+}
 #endif
 )";
 
@@ -746,34 +1194,50 @@ uniform mat4 uProjection;
 uniform mat3 uNormalMatrix;
 out vec3 vPosition;  // view space
 out vec3 vNormal;    // view space, unnormalised
-#if defined(BASE_MAP) || defined(MASK_MAP)
+#if defined(BASE_MAP) || defined(MASK_MAP) || defined(MAPPING)
 in vec2 aUV;
 out vec2 vUV;
+#endif
+#ifdef MAPPING
+in vec4 aTangent;    // w: the handedness
+out vec4 vTangent;   // the model-view matrix's upper 3x3 applied to xyz, unnormalised
 #endif
 void main() {
   vec4 P = uModelView * vec4(aPosition, 1.0);
   vPosition = P.xyz;
   vNormal = uNormalMatrix * aNormal;
-#if defined(BASE_MAP) || defined(MASK_MAP)
+#if defined(BASE_MAP) || defined(MASK_MAP) || defined(MAPPING)
   vUV = aUV;
+#endif
+#ifdef MAPPING
+  vTangent = vec4(mat3(uModelView) * aTangent.xyz, aTangent.w);
 #endif
   gl_Position = uProjection * P;
 }
 )";
 
+// The mask is tested at the unshifted uv (it decides coverage); the maps are sampled at the
+// uv mapSurface gives.
 const char* kFragmentPixelMode = R"(
 in vec3 vPosition;
 in vec3 vNormal;
 out vec4 fragColour;
 void main() {
 #ifdef MASK_MAP
-  if (texture(uMaskMap, vUV).r < uMaskThreshold) {
+  if (maskKeeps(vUV)) {
+#endif
+  vec3 n = vNormal;
+#if defined(BASE_MAP) || defined(MAPPING)
+  vec2 uv = vUV;
+#endif
+#ifdef MAPPING
+  mapSurface(vPosition, uv, n);
 #endif
 #ifdef BASE_MAP
-  vec4 tex = textureColour(vUV);
-  fragColour = uReplace ? tex : uKe + addLights(vec4(0.0), vPosition, vNormal) * tex;
+  vec4 tex = textureColour(uv);
+  fragColour = uReplace ? tex : uKe + addLights(vec4(0.0), vPosition, n) * tex;
 #else
-  fragColour = shade(vPosition, vNormal);
+  fragColour = shade(vPosition, n);
 #endif
 #ifdef MASK_MAP
   } else discard;
@@ -814,7 +1278,7 @@ uniform vec4 uKe;
 #endif
 void main() {
 #ifdef MASK_MAP
-  if (texture(uMaskMap, vUV).r < uMaskThreshold) {
+  if (maskKeeps(vUV)) {
 #endif
 #ifdef BASE_MAP
   vec4 tex = textureColour(vUV);
@@ -845,22 +1309,36 @@ GLuint compileShader(GLenum type, const std::vector<const char*>& parts, const c
     return s;
 }
 
-// Which maps a program samples.
+// Which maps a program samples and how it maps the surface.
 struct ProgramKey {
-    bool base = false, second = false, mask = false;
+    bool base = false, second = false, mask = false, maskInvert = false;
+    Mapping mapping = Mapping::None;
+    bool normalMap = false; // the normal comes from the normal map
     bool operator<(const ProgramKey& o) const
     {
-        return std::tie(base, second, mask) < std::tie(o.base, o.second, o.mask);
+        return std::tie(base, second, mask, maskInvert, mapping, normalMap) <
+               std::tie(o.base, o.second, o.mask, o.maskInvert, o.mapping, o.normalMap);
     }
 };
 
-ProgramKey programKey(const Material& m) { return {!m.baseMap.empty(), !m.secondMap.empty(), !m.maskMap.empty()}; }
+// Gouraud (per-vertex) mode ignores the mapping: maps are a per-pixel effect.
+ProgramKey programKey(const Material& m, bool vertexMode)
+{
+    ProgramKey k{!m.baseMap.empty(), !m.secondMap.empty(), !m.maskMap.empty(), m.maskInvert};
+    if (!vertexMode) {
+        k.mapping = m.mapping;
+        k.normalMap = m.mapping != Mapping::None && m.mapping != Mapping::Bump && !m.normalMap.empty();
+    }
+    return k;
+}
 
 // Builds the program for `vertexMode` (Gouraud) or pixel mode (Phong), sampling the maps of
 // `key`. `versionLine` is "#version 330 core\n" or, on a compatibility context,
 // "#version 130\n": the sources are valid in both. Leaves the program in use.
 GLuint buildProgram(bool vertexMode, ProgramKey key, const char* versionLine)
 {
+    static const char* const kMappingDefines[] = {"", "MAPPING_NORMAL", "MAPPING_BUMP", "MAPPING_PARALLAX",
+                                                  "MAPPING_OCCLUSION", "MAPPING_RELIEF"};
     std::string defines;
     if (key.base)
         defines += "#define BASE_MAP 1\n";
@@ -868,6 +1346,12 @@ GLuint buildProgram(bool vertexMode, ProgramKey key, const char* versionLine)
         defines += "#define SECOND_MAP 1\n";
     if (key.mask)
         defines += "#define MASK_MAP 1\n";
+    if (key.maskInvert)
+        defines += "#define MASK_INVERT 1\n";
+    if (key.mapping != Mapping::None)
+        defines += std::string("#define MAPPING 1\n#define ") + kMappingDefines[int(key.mapping)] + " 1\n";
+    if (key.normalMap)
+        defines += "#define NORMAL_MAP 1\n";
     const char* d = defines.c_str();
     GLuint vs, fs;
     if (vertexMode) {
@@ -876,7 +1360,7 @@ GLuint buildProgram(bool vertexMode, ProgramKey key, const char* versionLine)
                            "vertex-mode fragment");
     } else {
         vs = compileShader(GL_VERTEX_SHADER, {versionLine, d, kVertexPixelMode}, "pixel-mode vertex");
-        fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, d, kLightingGlsl, kTextureGlsl, kFragmentPixelMode},
+        fs = compileShader(GL_FRAGMENT_SHADER, {versionLine, d, kLightingGlsl, kTextureGlsl, kMappingGlsl, kFragmentPixelMode},
                            "pixel-mode fragment");
     }
     GLuint p = gl.CreateProgram();
@@ -885,6 +1369,7 @@ GLuint buildProgram(bool vertexMode, ProgramKey key, const char* versionLine)
     gl.BindAttribLocation(p, 0, "aPosition");
     gl.BindAttribLocation(p, 1, "aNormal");
     gl.BindAttribLocation(p, 2, "aUV");
+    gl.BindAttribLocation(p, 3, "aTangent");
     gl.BindFragDataLocation(p, 0, "fragColour");
     gl.LinkProgram(p);
     gl.DeleteShader(vs); // flagged; freed with the program
@@ -902,6 +1387,8 @@ GLuint buildProgram(bool vertexMode, ProgramKey key, const char* versionLine)
     gl.Uniform1i(gl.GetUniformLocation(p, "uBaseMap"), 0);
     gl.Uniform1i(gl.GetUniformLocation(p, "uSecondMap"), 1);
     gl.Uniform1i(gl.GetUniformLocation(p, "uMaskMap"), 2);
+    gl.Uniform1i(gl.GetUniformLocation(p, "uNormalMap"), 3);
+    gl.Uniform1i(gl.GetUniformLocation(p, "uHeightMap"), 4);
     checkGl("building the shader program");
     return p;
 }
@@ -1099,11 +1586,11 @@ private:
     GLuint fbo_ = 0, rbo_[2] = {0, 0};
 };
 
-// One mesh in GL buffers: a VBO of interleaved positions + normals (+ uvs, attribute 2), an
-// index buffer, a VAO.
+// One mesh in GL buffers: a VBO of interleaved positions + normals (+ uvs, attribute 2, +
+// tangents, attribute 3), an index buffer, a VAO.
 class GpuMesh {
 public:
-    explicit GpuMesh(const Mesh& m) : indexCount_(GLsizei(m.indices.size()))
+    explicit GpuMesh(const Mesh& m)
     {
         gl.GenVertexArrays(1, &vao_);
         gl.BindVertexArray(vao_);
@@ -1123,6 +1610,10 @@ public:
             gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(6 * sizeof(float)));
             gl.EnableVertexAttribArray(2);
         }
+        if (m.withTangents) {
+            gl.VertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(8 * sizeof(float)));
+            gl.EnableVertexAttribArray(3);
+        }
         gl.BindVertexArray(0);
         checkGl("uploading a mesh");
     }
@@ -1134,15 +1625,16 @@ public:
     GpuMesh(const GpuMesh&) = delete;
     GpuMesh& operator=(const GpuMesh&) = delete;
 
-    void draw() const
+    // Draws `count` indices from index `first`.
+    void draw(size_t first, size_t count) const
     {
         gl.BindVertexArray(vao_);
-        gl.DrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
+        gl.DrawElements(GL_TRIANGLES, GLsizei(count), GL_UNSIGNED_INT,
+                        reinterpret_cast<const void*>(first * sizeof(uint32_t)));
     }
 
 private:
     GLuint vao_ = 0, buffers_[2] = {0, 0};
-    GLsizei indexCount_ = 0;
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -1180,22 +1672,31 @@ void setLights(GLuint prog, const std::vector<Light>& lights, const glm::dmat4& 
     gl.Uniform1fv(gl.GetUniformLocation(prog, "uLightRange"), n, range.data());
 }
 
-// The textures of one object's material, bound to units 0 (base), 1 (second), 2 (mask);
-// nullptr where the material has none.
-struct ObjectTextures {
+// The textures of one material, bound to units 0 (base), 1 (second), 2 (mask), 3 (normal
+// map), 4 (height map); nullptr where the material has none.
+struct MaterialTextures {
     const Texture* base = nullptr;
     const Texture* second = nullptr;
     const Texture* mask = nullptr;
+    const Texture* normal = nullptr;
+    const Texture* height = nullptr;
+};
+
+// One draw call: the triangles of one object that share a material.
+struct DrawItem {
+    const Object* object = nullptr;
+    const Material* material = nullptr;
+    const GpuMesh* mesh = nullptr;
+    size_t first = 0, count = 0; // in the mesh's indices
+    GLuint program = 0;
+    MaterialTextures textures;
 };
 
 // Everything one frame needs, already on the GL side.
 struct Frame {
     glm::dmat4 view{1.0}, projection{1.0};
     glm::dvec4 background{0, 0, 0, 1};
-    std::vector<const Object*> objects;
-    std::vector<const GpuMesh*> meshes;   // parallel to objects
-    std::vector<GLuint> programs;         // parallel to objects
-    std::vector<ObjectTextures> textures; // parallel to objects
+    std::vector<DrawItem> items;
 };
 
 void bindTexture(int unit, const Texture* t)
@@ -1206,7 +1707,32 @@ void bindTexture(int unit, const Texture* t)
     gl.BindTexture(GL_TEXTURE_2D, t->id());
 }
 
-// Clears and draws every object. The caller times this plus glFinish.
+// The material's uniforms and textures in `program`.
+void setMaterial(GLuint program, const Material& m, const MaterialTextures& t)
+{
+    setUniform(program, "uKe", m.Ke);
+    setUniform(program, "uKa", m.Ka);
+    setUniform(program, "uKd", m.Kd);
+    setUniform(program, "uKs", m.Ks);
+    gl.Uniform1f(gl.GetUniformLocation(program, "uShininess"), GLfloat(m.shininess));
+    if (!m.usesUvs())
+        return;
+    gl.Uniform1i(gl.GetUniformLocation(program, "uReplace"), m.replace ? 1 : 0);
+    gl.Uniform1i(gl.GetUniformLocation(program, "uCombineAdd"), m.combineAdd ? 1 : 0);
+    gl.Uniform1f(gl.GetUniformLocation(program, "uMaskThreshold"), GLfloat(m.maskThreshold));
+    gl.Uniform1i(gl.GetUniformLocation(program, "uNormalFlipY"), m.normalMapFlipY ? 1 : 0);
+    gl.Uniform1f(gl.GetUniformLocation(program, "uBumpMultiplier"), GLfloat(m.bumpMultiplier));
+    gl.Uniform1f(gl.GetUniformLocation(program, "uHeightScale"), GLfloat(m.heightScale));
+    gl.Uniform1i(gl.GetUniformLocation(program, "uLayers"), m.layers);
+    gl.Uniform1i(gl.GetUniformLocation(program, "uRefinement"), m.refinement);
+    bindTexture(0, t.base);
+    bindTexture(1, t.second);
+    bindTexture(2, t.mask);
+    bindTexture(3, t.normal);
+    bindTexture(4, t.height);
+}
+
+// Clears and draws every item. The caller times this plus glFinish.
 void drawFrame(const Frame& fr)
 {
     gl.ClearColor(GLfloat(fr.background.r), GLfloat(fr.background.g), GLfloat(fr.background.b),
@@ -1214,40 +1740,27 @@ void drawFrame(const Frame& fr)
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     const glm::mat4 proj(fr.projection);
     GLuint current = 0;
-    for (size_t i = 0; i < fr.objects.size(); ++i) {
-        const GLuint program = fr.programs[i];
+    for (const DrawItem& item : fr.items) {
+        const GLuint program = item.program;
         if (program != current) {
             gl.UseProgram(program);
             gl.UniformMatrix4fv(gl.GetUniformLocation(program, "uProjection"), 1, GL_FALSE, glm::value_ptr(proj));
             current = program;
         }
-        const Object& o = *fr.objects[i];
+        const Object& o = *item.object;
         const glm::dmat4 mv = fr.view * o.model;
         const glm::mat4 modelView(mv);
         const glm::mat3 normalMatrix(glm::transpose(glm::inverse(glm::dmat3(mv))));
         gl.UniformMatrix4fv(gl.GetUniformLocation(program, "uModelView"), 1, GL_FALSE, glm::value_ptr(modelView));
         gl.UniformMatrix3fv(gl.GetUniformLocation(program, "uNormalMatrix"), 1, GL_FALSE, glm::value_ptr(normalMatrix));
-        const Material& m = o.material;
-        setUniform(program, "uKe", m.Ke);
-        setUniform(program, "uKa", m.Ka);
-        setUniform(program, "uKd", m.Kd);
-        setUniform(program, "uKs", m.Ks);
-        gl.Uniform1f(gl.GetUniformLocation(program, "uShininess"), GLfloat(m.shininess));
-        if (m.usesUvs()) {
-            gl.Uniform1i(gl.GetUniformLocation(program, "uReplace"), m.replace ? 1 : 0);
-            gl.Uniform1i(gl.GetUniformLocation(program, "uCombineAdd"), m.combineAdd ? 1 : 0);
-            gl.Uniform1f(gl.GetUniformLocation(program, "uMaskThreshold"), GLfloat(m.maskThreshold));
-            bindTexture(0, fr.textures[i].base);
-            bindTexture(1, fr.textures[i].second);
-            bindTexture(2, fr.textures[i].mask);
-        }
+        setMaterial(program, *item.material, item.textures);
         if (o.cull == Cull::None) {
             gl.Disable(GL_CULL_FACE);
         } else {
             gl.Enable(GL_CULL_FACE);
             gl.CullFace(o.cull == Cull::Back ? GL_BACK : GL_FRONT);
         }
-        fr.meshes[i]->draw();
+        item.mesh->draw(item.first, item.count);
     }
 }
 
@@ -1321,12 +1834,12 @@ int run(int argc, char** argv)
                     " is not positive");
     }
 
-    // Meshes, each file loaded once (twice if both textured and untextured objects use it).
-    std::map<std::pair<fs::path, bool>, Mesh> meshFiles;
+    // Meshes, each file loaded once per way of reading it (MeshOptions).
+    std::map<std::pair<fs::path, MeshOptions>, Mesh> meshFiles;
     std::vector<const Mesh*> meshes;
     size_t triangles = 0;
     for (const Object& o : scene.objects) {
-        const auto key = std::make_pair(o.mesh, o.material.usesUvs());
+        const auto key = std::make_pair(o.mesh, MeshOptions{o.usesUvs(), o.usesTangents(), o.faceGroup});
         auto it = meshFiles.find(key);
         if (it == meshFiles.end())
             it = meshFiles.emplace(key, loadMesh(key.first, key.second)).first;
@@ -1370,17 +1883,22 @@ int run(int argc, char** argv)
         auto& g = gpuMeshes[meshes[i]];
         if (!g)
             g = std::make_unique<GpuMesh>(*meshes[i]);
-        GLuint& p = programs[programKey(o.material)];
-        if (!p) {
-            p = buildProgram(mode == "vertex", programKey(o.material), context.glslVersionLine());
-            setLights(p, scene.lights, frame.view);
+        const std::vector<size_t>& start = meshes[i]->groupStart;
+        for (size_t group = 0; group + 1 < start.size(); ++group) {
+            const Material& m = o.faceMaterials.empty() ? o.material : o.faceMaterials[group];
+            const ProgramKey key = programKey(m, mode == "vertex");
+            GLuint& p = programs[key];
+            if (!p) {
+                p = buildProgram(mode == "vertex", key, context.glslVersionLine());
+                setLights(p, scene.lights, frame.view);
+            }
+            DrawItem item{&o, &m, g.get(), start[group], start[group + 1] - start[group], p, {}};
+            item.textures = {texture(m.baseMap, m, "base_map"), texture(m.secondMap, m, "second_map"),
+                             texture(m.maskMap, m, "mask_map"), texture(m.normalMap, m, "normal_map"),
+                             texture(m.heightMap, m, "height_map")};
+            if (item.count > 0)
+                frame.items.push_back(item);
         }
-        frame.objects.push_back(&o);
-        frame.meshes.push_back(g.get());
-        frame.programs.push_back(p);
-        frame.textures.push_back({texture(o.material.baseMap, o.material, "base_map"),
-                                  texture(o.material.secondMap, o.material, "second_map"),
-                                  texture(o.material.maskMap, o.material, "mask_map")});
     }
     checkGl("setting up");
 
@@ -1421,6 +1939,9 @@ int main(int argc, char** argv)
     try {
         return run(argc, argv);
     } catch (const Error& e) {
+        std::cerr << "clshade-glref: " << e.what() << "\n";
+        return 1;
+    } catch (const glref::InputError& e) {
         std::cerr << "clshade-glref: " << e.what() << "\n";
         return 1;
     } catch (const std::exception& e) {
