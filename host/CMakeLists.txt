@@ -30,10 +30,12 @@ add_library(clshade_model STATIC
   mesh/mesh_ply.cpp
   mesh/mesh_raw.cpp
   mesh/mesh_stl.cpp
+  mesh/tangents.cpp
   model/kernel_variant.cpp
   model/shading_inputs.cpp
   raster/coverage.cpp
   raster/rasterizer.cpp
+  reference/mapping_reference.cpp
   reference/reference.cpp
   scene/mtl.cpp
   scene/scene.cpp

@@ -3,7 +3,7 @@
 # lines by the header's text between #line markers, so that PoCL's diagnostics name
 # kernels/FILE:LINE.
 set(CLSHADE_KERNEL_FILES shade_pixels.cl shade_vertices.cl copy_gbuffer.cl)
-set(CLSHADE_KERNEL_HEADERS diagnostics.h layout.h shading_model.h texture_sampling.h chunk_prefetch.h)
+set(CLSHADE_KERNEL_HEADERS diagnostics.h layout.h shading_model.h texture_sampling.h surface_mapping.h chunk_prefetch.h)
 set(generated ${CMAKE_CURRENT_BINARY_DIR}/kernel_sources.cpp)
 string(REPLACE ";" "," embedded "${CLSHADE_KERNEL_FILES};${CLSHADE_KERNEL_HEADERS}")
 add_custom_command(

@@ -40,8 +40,15 @@
  *   CLS_OUTPUT_DOUBLE     with CLS_DOUBLE and CLS_OUTPUT_FLOAT: the planes hold doubles
  *                         (the double mode's check against the host reference)
  *   CLS_NO_PREFETCH       no software prefetch of the chunks ahead (Clang on x86-64 only)
+ *   CLS_MAP_NORMAL, CLS_MAP_BUMP, CLS_MAP_PARALLAX, CLS_MAP_OCCLUSION, CLS_MAP_RELIEF:
+ *                         surface mapping (kernels/surface_mapping.h); the kernel then
+ *                         takes the texture arguments and the tangent planes
  */
 #include "diagnostics.h"
+#if defined(CLS_MAP_NORMAL) || defined(CLS_MAP_BUMP) || defined(CLS_MAP_PARALLAX) || defined(CLS_MAP_OCCLUSION) ||      \
+    defined(CLS_MAP_RELIEF)
+#define CLS_MAP_ANY /* some material maps its surface */
+#endif
 #ifdef CLS_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #define CLS_REAL double8
@@ -80,8 +87,11 @@
 #define CLS_COMBINE_UNCLAMPED /* the RGBA8 clamp covers the float one (shading_model.h) */
 #endif
 #include "shading_model.h"
-#ifdef CLS_TEXTURES
+#if defined(CLS_TEXTURES) || defined(CLS_MAP_ANY)
 #include "texture_sampling.h"
+#endif
+#ifdef CLS_MAP_ANY
+#include "surface_mapping.h"
 #endif
 
 #ifndef CLS_OUT_T
@@ -237,10 +247,15 @@ __kernel void shade_pixels(__global const ClsFrame* frame, __global const ClsMat
 #else
                            __global uint* out_rgba8
 #endif
-#ifdef CLS_TEXTURES
+#if defined(CLS_TEXTURES) || defined(CLS_MAP_ANY)
                            ,
                            __global const float* tex_u, __global const float* tex_v,
                            __global const ClsMaterialTextures* material_textures, __global const CLS_TEXEL_T* texels
+#endif
+#ifdef CLS_MAP_ANY
+                           ,
+                           __global const float* tan_x, __global const float* tan_y, __global const float* tan_z,
+                           __global const float* tan_w, __global const ClsMaterialMapping* material_mappings
 #endif
 )
 {
@@ -267,6 +282,21 @@ __kernel void shade_pixels(__global const ClsFrame* frame, __global const ClsMat
         CLS_UINTV ids = CLS_LOAD_U(material, base);
         CLS_MASK covered = CLS_MASK_OF_INT(ids != (CLS_UINTV)CLS_NO_MATERIAL);
         ClsSurfaceMaterial m = load_material(materials, ids, frame->material_count);
+#ifdef CLS_MAP_ANY
+        /* Surface mapping (kernels/surface_mapping.h): the perturbed normal, and the
+         * shifted texture coordinates every map of the pixel samples. */
+        CLS_REAL map_u = CLS_LOAD(tex_u, base), map_v = CLS_LOAD(tex_v, base);
+        {
+#ifdef CLS_SINGLE_MATERIAL
+            CLS_UINTV map_ids = (CLS_UINTV)(0);
+#else
+            CLS_UINTV map_ids = min(ids, (CLS_UINTV)(frame->material_count - 1));
+#endif
+            ClsVec3 t = {CLS_LOAD(tan_x, base), CLS_LOAD(tan_y, base), CLS_LOAD(tan_z, base)};
+            cls_map_surface(material_mappings, texels, frame->eye, map_ids, covered, p, t, CLS_LOAD(tan_w, base), &n,
+                            &map_u, &map_v);
+        }
+#endif
 #ifdef CLS_PREMULTIPLIED
         /* The ambient term Ka * sum(La), folded into the sum's start (shading_model.h). */
         ClsColour lit = {(CLS_REAL)(frame->ambient_sum[0]), (CLS_REAL)(frame->ambient_sum[1]),
@@ -357,8 +387,12 @@ __kernel void shade_pixels(__global const ClsFrame* frame, __global const ClsMat
 #else
         CLS_UINTV tex_ids = min(ids, (CLS_UINTV)(frame->material_count - 1));
 #endif
+#ifdef CLS_MAP_ANY
+        ClsColour tex = cls_texture_lanes(texels, material_textures, tex_ids, map_u, map_v, &replace);
+#else
         ClsColour tex = cls_texture_lanes(texels, material_textures, tex_ids, CLS_LOAD(tex_u, base),
                                           CLS_LOAD(tex_v, base), &replace);
+#endif
 #else
         ClsColour tex = {(CLS_REAL)(1), (CLS_REAL)(1), (CLS_REAL)(1), (CLS_REAL)(1)};
 #endif

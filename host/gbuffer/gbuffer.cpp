@@ -15,16 +15,16 @@ int padded_stride(int width) { return (width + kChunk - 1) / kChunk * kChunk; }
 
 } // namespace
 
-size_t GBuffer::bytes_for(int width, int height, bool with_barycentrics)
+size_t GBuffer::bytes_for(int width, int height, bool with_barycentrics, bool with_tangents)
 {
-    size_t planes = 9 + (with_barycentrics ? 3 : 0);
+    size_t planes = 9 + (with_barycentrics ? 3 : 0) + (with_tangents ? 4 : 0);
     return static_cast<size_t>(padded_stride(width)) * static_cast<size_t>(height) * planes * 4;
 }
 
-void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes)
+void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, bool with_tangents)
 {
     CLS_CHECK(w > 0 && h > 0);
-    size_t bytes = bytes_for(w, h, with_barycentrics);
+    size_t bytes = bytes_for(w, h, with_barycentrics, with_tangents);
     if (bytes > max_bytes)
         throw input_error("image size ", w, "x", h, ": the G-buffer would need ", bytes >> 20,
                           " MiB, more than the memory limit of ", max_bytes >> 20,
@@ -46,6 +46,12 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes)
         triangle.clear();
         b1.clear();
         b2.clear();
+    }
+    for (AlignedVector<float>* t : {&tx, &ty, &tz, &tw}) {
+        if (with_tangents)
+            floats.push_back(t);
+        else
+            t->clear();
     }
     const int planes = static_cast<int>(floats.size() + words.size());
     const int threads = std::min(worker_threads(), planes);

@@ -34,27 +34,34 @@ struct GBuffer {
     // barycentric weights of the triangle's second and third vertices.
     AlignedVector<uint32_t> triangle;
     AlignedVector<float> b1, b2;
+    // Only when allocated with tangents (some material uses surface mapping): the
+    // interpolated tangent (host/mesh/tangents.h) in the space of the normal, not
+    // renormalised, and its handedness tw (+-1: the bitangent is tw * cross(N, T)).
+    AlignedVector<float> tx, ty, tz, tw;
 
     bool has_barycentrics() const { return !triangle.empty(); }
+    bool has_tangents() const { return !tx.empty(); }
     size_t index(int x, int y) const { return static_cast<size_t>(y) * stride + x; }
     size_t plane_size() const { return static_cast<size_t>(stride) * height; }
     bool covered(size_t i) const { return material[i] != kNoMaterial; }
 
     // Sizes every plane for width x height and marks every pixel uncovered. Throws
     // InputError (before allocating) when the planes would not fit in max_bytes.
-    void allocate(int width, int height, bool with_barycentrics, size_t max_bytes);
+    void allocate(int width, int height, bool with_barycentrics, size_t max_bytes, bool with_tangents = false);
 
     // Bytes the planes of a width x height G-buffer take.
-    static size_t bytes_for(int width, int height, bool with_barycentrics);
+    static size_t bytes_for(int width, int height, bool with_barycentrics, bool with_tangents = false);
 };
 
 // Writes the G-buffer as a multi-channel float OpenEXR file with channels P.X P.Y P.Z,
-// N.X N.Y N.Z, UV.U UV.V, A (1 where covered) and material. Written to a temporary file
+// N.X N.Y N.Z, UV.U UV.V, A (1 where covered) and material, and with tangents T.X T.Y T.Z
+// T.W. Written to a temporary file
 // and renamed, so the file is whole or absent. Throws InputError when it cannot write.
 void write_gbuffer_exr(const GBuffer& gbuffer, const std::filesystem::path& file);
 
 // Reads a G-buffer from an OpenEXR file with the channels above (`material` may be
-// absent: 0 where covered; UV may be absent: 0). A pixel is covered where A >= 0.5.
+// absent: 0 where covered; UV may be absent: 0; T.X T.Y T.Z T.W optional, all four or
+// none: without them the G-buffer has no tangent planes). A pixel is covered where A >= 0.5.
 // Throws InputError naming the file and what is missing or wrong.
 GBuffer read_gbuffer_exr(const std::filesystem::path& file, size_t max_bytes);
 

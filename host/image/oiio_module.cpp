@@ -14,9 +14,12 @@
 namespace clshade {
 namespace {
 
-// The G-buffer's file channels, in file order.
-const char* const kChannels[] = {"P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "UV.U", "UV.V", "A", "material"};
-constexpr int kChannelCount = 10;
+// The G-buffer's file channels, in file order; the tangent channels follow when the
+// G-buffer has tangent planes.
+const char* const kChannels[] = {"P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "UV.U", "UV.V",
+                                 "A", "material", "T.X", "T.Y", "T.Z", "T.W"};
+constexpr int kBaseChannels = 10;
+constexpr int kTangentChannels = 4;
 
 ImageReadResult read_image(const std::string& file, ReadAs as, const std::function<void(const ImageFile&)>& check,
                            ImageFile& out)
@@ -52,22 +55,28 @@ ImageReadResult read_image(const std::string& file, ReadAs as, const std::functi
 
 void write_gbuffer(const GBuffer& g, const std::filesystem::path& temporary, const std::filesystem::path& file)
 {
-    std::vector<float> pixels(static_cast<size_t>(g.width) * g.height * kChannelCount);
+    const bool tangents = g.has_tangents();
+    const int channel_count = kBaseChannels + (tangents ? kTangentChannels : 0);
+    std::vector<float> pixels(static_cast<size_t>(g.width) * g.height * channel_count);
     for (int y = 0; y < g.height; ++y)
         for (int x = 0; x < g.width; ++x) {
             size_t i = g.index(x, y);
-            float* o = &pixels[(static_cast<size_t>(y) * g.width + x) * kChannelCount];
+            float* o = &pixels[(static_cast<size_t>(y) * g.width + x) * channel_count];
             bool covered = g.covered(i);
-            const float values[kChannelCount] = {g.px[i], g.py[i], g.pz[i], g.nx[i], g.ny[i], g.nz[i],
+            const float values[kBaseChannels] = {g.px[i], g.py[i], g.pz[i], g.nx[i], g.ny[i], g.nz[i],
                                                  g.u[i], g.v[i], covered ? 1.0f : 0.0f,
                                                  covered ? static_cast<float>(g.material[i]) : 0.0f};
-            std::copy(values, values + kChannelCount, o);
+            std::copy(values, values + kBaseChannels, o);
+            if (tangents) {
+                o[kBaseChannels] = g.tx[i], o[kBaseChannels + 1] = g.ty[i];
+                o[kBaseChannels + 2] = g.tz[i], o[kBaseChannels + 3] = g.tw[i];
+            }
         }
     auto out = OIIO::ImageOutput::create(temporary.string());
     if (!out)
         throw input_error(file.string(), ": cannot create an EXR writer: ", OIIO::geterror());
-    OIIO::ImageSpec spec(g.width, g.height, kChannelCount, OIIO::TypeDesc::FLOAT);
-    spec.channelnames.assign(kChannels, kChannels + kChannelCount);
+    OIIO::ImageSpec spec(g.width, g.height, channel_count, OIIO::TypeDesc::FLOAT);
+    spec.channelnames.assign(kChannels, kChannels + channel_count);
     spec.alpha_channel = -1; // A is coverage, kept as data
     spec.attribute("compression", "zip");
     bool ok = out->open(temporary.string(), spec) &&
@@ -102,15 +111,22 @@ GBuffer read_gbuffer(const std::filesystem::path& file, size_t max_bytes)
     for (const char* required : {"P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "A"})
         if (!where.count(required))
             throw input_error(file.string(), ": the G-buffer has no channel \"", required,
-                              "\" (expected P.X P.Y P.Z N.X N.Y N.Z A, and optionally UV.U UV.V material)");
+                              "\" (expected P.X P.Y P.Z N.X N.Y N.Z A, and optionally UV.U UV.V material, T.X T.Y T.Z T.W)");
+    int tangent_channels = 0;
+    for (const char* t : {"T.X", "T.Y", "T.Z", "T.W"})
+        tangent_channels += static_cast<int>(where.count(t));
+    if (tangent_channels != 0 && tangent_channels != kTangentChannels)
+        throw input_error(file.string(), ": the G-buffer has ", tangent_channels,
+                          " of the tangent channels T.X T.Y T.Z T.W, expected all four or none");
+    const bool tangents = tangent_channels == kTangentChannels;
     GBuffer g;
-    g.allocate(spec.width, spec.height, false, max_bytes);
+    g.allocate(spec.width, spec.height, false, max_bytes, tangents);
     // Rows are read a band at a time: one row of a scanline file, one row of tiles of a
     // tiled file (OpenImageIO reads tiled files by tiles only).
     const bool tiled = spec.tile_width > 0;
     const int band = tiled ? std::max(spec.tile_height, 1) : 1;
     const size_t band_bytes = static_cast<size_t>(spec.width) * std::min(band, spec.height) * spec.nchannels * 4;
-    if (band_bytes > max_bytes - std::min(max_bytes, GBuffer::bytes_for(spec.width, spec.height, false)))
+    if (band_bytes > max_bytes - std::min(max_bytes, GBuffer::bytes_for(spec.width, spec.height, false, tangents)))
         throw input_error(file.string(), ": reading ", spec.nchannels, " channels in bands of ", band,
                           " rows needs ", band_bytes >> 20, " MiB besides the G-buffer, more than the memory "
                           "limit of ", max_bytes >> 20, " MiB (--max-memory)");
@@ -118,7 +134,8 @@ GBuffer read_gbuffer(const std::filesystem::path& file, size_t max_bytes)
     auto channel = [&](const char* name) { return where.count(name) ? where[name] : -1; };
     const int c_px = channel("P.X"), c_py = channel("P.Y"), c_pz = channel("P.Z"), c_nx = channel("N.X"),
               c_ny = channel("N.Y"), c_nz = channel("N.Z"), c_u = channel("UV.U"), c_v = channel("UV.V"),
-              c_a = channel("A"), c_m = channel("material");
+              c_a = channel("A"), c_m = channel("material"), c_tx = channel("T.X"), c_ty = channel("T.Y"),
+              c_tz = channel("T.Z"), c_tw = channel("T.W");
     for (int y0 = 0; y0 < spec.height; y0 += band) {
         const int y1 = std::min(y0 + band, spec.height);
         const bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
@@ -136,6 +153,9 @@ GBuffer read_gbuffer(const std::filesystem::path& file, size_t max_bytes)
             g.nx[i] = p[c_nx], g.ny[i] = p[c_ny], g.nz[i] = p[c_nz];
             g.u[i] = c_u >= 0 ? p[c_u] : 0.0f;
             g.v[i] = c_v >= 0 ? p[c_v] : 0.0f;
+            if (tangents) {
+                g.tx[i] = p[c_tx], g.ty[i] = p[c_ty], g.tz[i] = p[c_tz], g.tw[i] = p[c_tw];
+            }
             float m = c_m >= 0 ? p[c_m] : 0.0f;
             if (!(m >= 0 && m < 4294967040.0f && m == std::floor(m)))
                 throw input_error(file.string(), ": pixel (", x, ", ", y, "): material ", m,

@@ -41,7 +41,7 @@ struct ImageReadResult {
 
 // The module's entry points. Every function may throw InputError.
 struct OiioModule {
-    static constexpr int kAbi = 1; // bumped when this struct changes
+    static constexpr int kAbi = 2; // bumped when this struct changes
     int abi = kAbi;
     // Opens `file`, calls `check` with its width, height, channel count and 8-bitness
     // (which may throw to refuse it before its pixels are allocated), then reads it.

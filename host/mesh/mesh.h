@@ -19,6 +19,9 @@ struct Mesh {
     std::vector<glm::vec3> normals;
     std::vector<glm::vec2> uvs;
     std::vector<uint32_t> indices;
+    // Per vertex: unit tangent (xyz) and handedness (w = +-1); empty unless computed
+    // (host/mesh/tangents.h, for materials with surface mapping).
+    std::vector<glm::vec4> tangents;
     bool has_normals = false; // the normals came from the file
     bool has_uvs = false;     // the uvs came from the file
     // OBJ materials: the mtllib files as the OBJ names them (relative to the OBJ's

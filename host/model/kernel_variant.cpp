@@ -104,6 +104,14 @@ void set_texture_flags(KernelVariant& v, const SceneTextures* t)
     v.textures = kernel_samples_textures(t);
     v.tex_rgba8 = v.textures && t->rgba8;
     v.tex_second = v.textures && t->any_second;
+    const uint32_t used = t != nullptr ? t->techniques : 0u;
+    v.map_normal = t != nullptr && t->any_normal_map;
+    v.map_bump = (used & (1u << CLS_MAPPING_BUMP)) != 0;
+    v.map_parallax = (used & (1u << CLS_MAPPING_PARALLAX)) != 0;
+    v.map_occlusion = (used & (1u << CLS_MAPPING_OCCLUSION)) != 0;
+    v.map_relief = (used & (1u << CLS_MAPPING_RELIEF)) != 0;
+    // The texel buffer's type matters to the mapping code too.
+    v.tex_rgba8 = (v.textures || v.maps_surfaces()) && t->rgba8;
 }
 
 void KernelVariant::keep_every_term()
@@ -144,6 +152,11 @@ std::string build_options(const KernelVariant& v)
     flag(v.textures, " -DCLS_TEXTURES");
     flag(v.tex_rgba8, " -DCLS_TEX_RGBA8");
     flag(v.tex_second, " -DCLS_TEX_SECOND");
+    flag(v.map_normal, " -DCLS_MAP_NORMAL");
+    flag(v.map_bump, " -DCLS_MAP_BUMP");
+    flag(v.map_parallax, " -DCLS_MAP_PARALLAX");
+    flag(v.map_occlusion, " -DCLS_MAP_OCCLUSION");
+    flag(v.map_relief, " -DCLS_MAP_RELIEF");
     if (v.chunk_pixels != CLS_CHUNK_PIXELS)
         o += " -DCLS_CHUNK=" + std::to_string(v.chunk_pixels);
     flag(v.premultiplied, " -DCLS_PREMULTIPLIED");

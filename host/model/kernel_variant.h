@@ -30,6 +30,11 @@ struct KernelVariant {
     bool textures = false;          // CLS_TEXTURES: materials sample base maps
     bool tex_rgba8 = false;         // CLS_TEX_RGBA8: the texels are packed RGBA8
     bool tex_second = false;        // CLS_TEX_SECOND: some material has a second_map
+    bool map_normal = false;        // CLS_MAP_NORMAL: a mapped material samples a normal map
+    bool map_bump = false;          // CLS_MAP_BUMP: some material has mapping "bump"
+    bool map_parallax = false;      // CLS_MAP_PARALLAX: ... "parallax"
+    bool map_occlusion = false;     // CLS_MAP_OCCLUSION: ... "occlusion"
+    bool map_relief = false;        // CLS_MAP_RELIEF: ... "relief"
     int chunk_pixels = CLS_CHUNK_PIXELS; // CLS_CHUNK when another
     bool premultiplied = false;     // CLS_PREMULTIPLIED: Kd, Ks, Ka folded into the lights
     bool scale_255 = false;         // CLS_SCALE_255: and the RGBA8 scale too
@@ -39,6 +44,8 @@ struct KernelVariant {
     // Whether Kd, Ks and Ka may be folded into the lights (one material, float lanes that
     // cannot overflow).
     bool can_premultiply() const;
+    // Whether the kernel maps surfaces (any CLS_MAP_* flag).
+    bool maps_surfaces() const { return map_normal || map_bump || map_parallax || map_occlusion || map_relief; }
 };
 
 // The variant these inputs need, for an output in float or RGBA8, with or without light
@@ -47,7 +54,8 @@ KernelVariant choose_variant(const ShadingInputs& inputs, bool float_output, boo
 
 // The texture flags alone: CLS_TEXTURES where the kernels sample (some material has a
 // base_map; a mask alone is the rasterizer's), CLS_TEX_RGBA8 for a packed texel buffer,
-// CLS_TEX_SECOND when a material has a second_map.
+// CLS_TEX_SECOND when a material has a second_map; and the CLS_MAP_* flag of each mapping
+// technique the materials use (none without mapping: the kernel has no mapping code).
 void set_texture_flags(KernelVariant& variant, const SceneTextures* textures);
 
 // The OpenCL build options of a variant, e.g. "-cl-std=CL1.2 -DCLS_NO_SPECULAR ...".

@@ -1,5 +1,6 @@
 #include "host/opencl/shade_pixels_launch.h"
 
+#include "host/common/errors.h"
 #include "host/common/timing.h"
 #include "host/texture/texture.h"
 
@@ -80,10 +81,11 @@ ShadePixelsLaunch::ShadePixelsLaunch(OpenClRuntime& runtime, cl::Kernel& kernel,
     kernel.setArg(arg++, invalid_);
     for (cl::Buffer& b : outputs_)
         kernel.setArg(arg++, b);
-    if (kernel_samples_textures(in.textures)) {
+    const size_t plane = g.plane_size() * sizeof(float);
+    const bool mapping = kernel_maps_surfaces(in.textures);
+    if (kernel_samples_textures(in.textures) || mapping) {
         // After the outputs: the G-buffer's u and v planes, the materials' bindings, the texels.
         const SceneTextures& t = *in.textures;
-        const size_t plane = g.plane_size() * sizeof(float);
         keep_.push_back(in_place(ctx, g.u.data(), plane));
         kernel.setArg(arg++, keep_.back());
         keep_.push_back(in_place(ctx, g.v.data(), plane));
@@ -92,6 +94,16 @@ ShadePixelsLaunch::ShadePixelsLaunch(OpenClRuntime& runtime, cl::Kernel& kernel,
         kernel.setArg(arg++, keep_.back());
         const void* texels = t.rgba8 ? static_cast<const void*>(t.texels8.data()) : t.texels.data();
         keep_.push_back(in_place(ctx, texels, t.bytes()));
+        kernel.setArg(arg++, keep_.back());
+    }
+    if (mapping) {
+        // Surface mapping: the tangent planes and the materials' mappings.
+        CLS_CHECK(g.has_tangents());
+        for (const AlignedVector<float>* p : {&g.tx, &g.ty, &g.tz, &g.tw}) {
+            keep_.push_back(in_place(ctx, p->data(), plane));
+            kernel.setArg(arg++, keep_.back());
+        }
+        keep_.push_back(copied(ctx, in.textures->mappings));
         kernel.setArg(arg++, keep_.back());
     }
 }

@@ -303,8 +303,9 @@ struct Covering {
     double inv_w[3] = {};
     const ClippedTriangle* piece = nullptr;
     // The eight attributes (position, normal, uv) in two groups of four: vertex 0's, and
-    // the differences of vertices 1 and 2 from it that their weights multiply.
-    F4 attr[2] = {}, d1[2] = {}, d2[2] = {};
+    // the differences of vertices 1 and 2 from it that their weights multiply; a third
+    // group holds the tangent (xyz, handedness) when the mesh has tangents.
+    F4 attr[3] = {}, d1[3] = {}, d2[3] = {};
 };
 
 class Rasterizer {
@@ -816,6 +817,14 @@ private:
             c.d1[h] = a1 - a0;
             c.d2[h] = a2 - a0;
         }
+        if (!mesh_.tangents.empty()) {
+            F4 t[3];
+            for (int k = 0; k < 3; ++k)
+                t[k] = load_f4(&mesh_.tangents[mesh_.indices[3 * static_cast<size_t>(c.triangle) + k]].x);
+            c.attr[2] = t[0];
+            c.d1[2] = t[1] - t[0];
+            c.d2[2] = t[2] - t[0];
+        }
         c.material = mesh_.triangle_material[c.triangle];
     }
 
@@ -849,6 +858,8 @@ private:
         alignas(16) float values[kRowMax][8]; // pixel by pixel
         alignas(16) uint32_t material[kRowMax], triangle[kRowMax];
         alignas(16) float b1[kRowMax], b2[kRowMax];
+        const bool tangents = g.has_tangents();
+        alignas(16) float tangent[kRowMax][4]; // with tangent planes
         // The triangles of the last rows, kept for the next (a triangle covers a few rows
         // of a few pixels each): a small cache indexed by the id's low bits.
         constexpr uint32_t kCached = 32;
@@ -867,6 +878,9 @@ private:
                 for (float* plane : planes)
                     stream_row(plane + row, zeros, bytes);
                 stream_row(g.material.data() + row, none.v, bytes);
+                if (tangents)
+                    for (float* plane : {g.tx.data(), g.ty.data(), g.tz.data(), g.tw.data()})
+                        stream_row(plane + row, zeros, bytes);
                 if (bary) {
                     stream_row(g.triangle.data() + row, none.v, bytes);
                     stream_row(g.b1.data() + row, zeros, bytes);
@@ -880,6 +894,8 @@ private:
                 if (id == kNone) {
                     store(values[k], F4{});
                     store(values[k] + 4, F4{});
+                    if (tangents)
+                        store(tangent[k], F4{});
                     material[k] = kNone;
                     if (bary) {
                         triangle[k] = kNone;
@@ -911,6 +927,8 @@ private:
                 const float w1 = static_cast<float>(beta1), w2 = static_cast<float>(beta2);
                 store(values[k], c.attr[0] + w1 * c.d1[0] + w2 * c.d2[0]);
                 store(values[k] + 4, c.attr[1] + w1 * c.d1[1] + w2 * c.d2[1]);
+                if (tangents)
+                    store(tangent[k], c.attr[2] + w1 * c.d1[2] + w2 * c.d2[2]);
                 material[k] = c.material;
                 if (bary) {
                     triangle[k] = c.triangle;
@@ -923,6 +941,12 @@ private:
             for (int k = 0; k < fill; k += 4)
                 stream_transposed(planes, row + k, values + k, aligned);
             stream_row(g.material.data() + row, material, bytes);
+            if (tangents) {
+                float* const t_planes[4] = {g.tx.data(), g.ty.data(), g.tz.data(), g.tw.data()};
+                for (int k = 0; k < fill; ++k)
+                    for (int a = 0; a < 4; ++a)
+                        t_planes[a][row + k] = tangent[k][a];
+            }
             if (coverage_ != nullptr) {
                 uint8_t* counts = &coverage_->covered[coverage_->chunk(x0, y)];
                 for (int k = 0; k < fill; k += kChunk) {
@@ -966,6 +990,7 @@ RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuf
     CLS_CHECK_OP(mesh.triangle_cull_back.size(), ==, mesh.triangle_count());
     CLS_CHECK_OP(mesh.triangle_count(), <, size_t(kClipped));
     CLS_CHECK(mesh.normals.size() == mesh.positions.size() && mesh.uvs.size() == mesh.positions.size());
+    CLS_CHECK(!out.has_tangents() || mesh.tangents.size() == mesh.positions.size());
     if (threads <= 0)
         threads = worker_threads();
     Rasterizer r(mesh, projection, out, mask, coverage);

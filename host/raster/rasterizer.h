@@ -35,6 +35,10 @@ struct RasterMesh {
     std::vector<glm::vec3> positions; // view space
     std::vector<glm::vec3> normals;   // view space (normal matrix applied), any length
     std::vector<glm::vec2> uvs;
+    // Empty, or per vertex: the tangent in view space (the model-view matrix's upper 3x3
+    // applied) and its handedness in w (host/mesh/tangents.h). Interpolated into the
+    // G-buffer's tangent planes when it has them.
+    std::vector<glm::vec4> tangents;
     std::vector<uint32_t> indices;           // three per triangle
     std::vector<uint32_t> triangle_material; // one per triangle
     std::vector<uint8_t> triangle_cull_back; // one per triangle: 1 culls its back face
@@ -57,7 +61,8 @@ struct RasterStats {
 };
 
 // Rasterizes `mesh` with `projection` (view space -> clip space) into `out`, which must be
-// allocated (its size is the viewport) and is overwritten. `threads` workers (0: all
+// allocated (its size is the viewport) and is overwritten; a G-buffer with tangent planes
+// needs a mesh with tangents. `threads` workers (0: all
 // cores). `mask` may be null. `coverage`, when not null, receives the coverage index of
 // `out` (host/raster/coverage.h), built as the planes are written.
 RasterStats rasterize(const RasterMesh& mesh, const glm::dmat4& projection, GBuffer& out, int threads = 0,

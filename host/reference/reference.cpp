@@ -8,6 +8,7 @@
 
 #include "host/common/errors.h"
 #include "host/common/parallel.h"
+#include "host/reference/mapping_reference.h"
 #include "host/texture/texture.h"
 #include "kernels/shading_model.h"
 
@@ -77,6 +78,8 @@ ReferenceImage reference_shade_pixels(const GBuffer& g, const ShadingInputs& in,
     ref.valid.assign(n, 0);
     if (threads <= 0)
         threads = worker_threads();
+    const bool mapping = kernel_maps_surfaces(in.textures.get()) && g.has_tangents();
+    const double eye[3] = {in.frame.eye[0], in.frame.eye[1], in.frame.eye[2]};
     auto work = [&](int t) {
         for (int y = t; y < g.height; y += threads)
             for (int x = 0; x < g.width; ++x) {
@@ -92,7 +95,14 @@ ReferenceImage reference_shade_pixels(const GBuffer& g, const ShadingInputs& in,
                     continue;
                 double c[4];
                 const double uv[2] = {g.u[i], g.v[i]};
-                reference_shade_point(in, p, nn, uv, g.material[i], c);
+                if (mapping) {
+                    // Surface mapping: the perturbed normal and the shifted coordinates.
+                    const double tangent[4] = {g.tx[i], g.ty[i], g.tz[i], g.tw[i]};
+                    const MappedSurface s = reference_map_surface(*in.textures, g.material[i], p, nn, tangent, eye, uv);
+                    reference_shade_point(in, p, s.n, s.uv, g.material[i], c);
+                } else {
+                    reference_shade_point(in, p, nn, uv, g.material[i], c);
+                }
                 ref.r[i] = c[0], ref.g[i] = c[1], ref.b[i] = c[2], ref.a[i] = c[3];
                 ref.valid[i] = 1;
             }

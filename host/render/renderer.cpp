@@ -11,6 +11,7 @@
 #include "host/common/timing.h"
 #include "host/opencl/driver_cache.h"
 #include "host/reference/reference.h"
+#include "host/mesh/tangents.h"
 #include "host/texture/texture.h"
 
 namespace clshade {
@@ -52,6 +53,10 @@ GBuffer view_space_copy(const GBuffer& world, const glm::dmat4& view)
         const glm::dvec4 n = view * glm::dvec4(g.nx[i], g.ny[i], g.nz[i], 0.0);
         g.px[i] = static_cast<float>(p.x), g.py[i] = static_cast<float>(p.y), g.pz[i] = static_cast<float>(p.z);
         g.nx[i] = static_cast<float>(n.x), g.ny[i] = static_cast<float>(n.y), g.nz[i] = static_cast<float>(n.z);
+        if (g.has_tangents()) {
+            const glm::dvec4 t = view * glm::dvec4(g.tx[i], g.ty[i], g.tz[i], 0.0);
+            g.tx[i] = static_cast<float>(t.x), g.ty[i] = static_cast<float>(t.y), g.tz[i] = static_cast<float>(t.z);
+        }
     }
     return g;
 }
@@ -161,10 +166,20 @@ Geometry Renderer::geometry(const Scene& scene)
     g.to_clip = world ? projection * g.view : projection;
 
     RasterMesh& out = g.mesh;
+    // Surface mapping: tangents for the objects with a mapped material (zero for the others).
+    bool any_mapped = false;
+    for (size_t k = 0; k < scene.objects.size(); ++k)
+        any_mapped = any_mapped || object_uses_mapping(scene, k);
     for (size_t k = 0; k < scene.objects.size(); ++k) {
         const Object& o = scene.objects[k];
         Mesh generated_uvs; // textures: generated coordinates, or an error (host/texture/texture.h)
-        const Mesh& m = mesh_with_uvs(mesh(o.mesh), scene, k, &generated_uvs);
+        const Mesh* used = &mesh_with_uvs(mesh(o.mesh), scene, k, &generated_uvs);
+        Mesh tangent_storage;
+        if (object_uses_mapping(scene, k)) {
+            tangent_storage = with_tangents(*used);
+            used = &tangent_storage;
+        }
+        const Mesh& m = *used;
         const glm::dmat4 to_space = world ? models[k] : g.view * models[k];
         const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(to_space)));
         const uint32_t first = static_cast<uint32_t>(out.positions.size());
@@ -174,6 +189,10 @@ Geometry Renderer::geometry(const Scene& scene)
             out.positions.emplace_back(glm::dvec3(to_space * glm::dvec4(glm::dvec3(m.positions[i]), 1)));
             out.normals.emplace_back(normal_matrix * glm::dvec3(m.normals[i]));
             out.uvs.push_back(m.uvs[i]);
+            if (any_mapped) {
+                const glm::vec4 t = m.tangents.empty() ? glm::vec4(0) : m.tangents[i];
+                out.tangents.emplace_back(glm::vec3(glm::dmat3(to_space) * glm::dvec3(t)), t.w);
+            }
         }
         for (uint32_t index : m.indices)
             out.indices.push_back(first + index);
@@ -219,13 +238,15 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     const auto raster_start = Clock::now();
     // The G-buffer of the last render is kept and reused at the same size (the rasterizer
     // writes every pixel of every plane): a new one costs a page fault per 4 KiB.
+    // Tangent planes only where the per-pixel path maps surfaces (Gouraud ignores mapping).
     const bool barycentrics = mode != ShadingMode::Pixel;
+    const bool tangents = !geo.mesh.tangents.empty() && mode != ShadingMode::Vertex;
     GBuffer& gbuffer = gbuffer_;
     if (gbuffer.width != scene.image.width || gbuffer.height != scene.image.height ||
-        gbuffer.has_barycentrics() != barycentrics ||
-        GBuffer::bytes_for(gbuffer.width, gbuffer.height, barycentrics) > request.max_memory) {
+        gbuffer.has_barycentrics() != barycentrics || gbuffer.has_tangents() != tangents ||
+        GBuffer::bytes_for(gbuffer.width, gbuffer.height, barycentrics, tangents) > request.max_memory) {
         gbuffer = GBuffer(); // the old planes go first: peak memory is one G-buffer
-        gbuffer.allocate(scene.image.width, scene.image.height, barycentrics, request.max_memory);
+        gbuffer.allocate(scene.image.width, scene.image.height, barycentrics, request.max_memory, tangents);
     }
     // Masked materials discard fragments where visibility is resolved (GLSL's discard).
     const FragmentMask mask = make_fragment_mask(textures.get());

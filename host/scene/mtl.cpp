@@ -238,7 +238,10 @@ private:
             } else if (option == "-bm" && bump) {
                 if (i + 1 >= args.size())
                     fail("-bm (nothing)", "a number after -bm");
-                bm = value(args[i + 1], -HUGE_VAL, HUGE_VAL, "a finite number after -bm");
+                bm = value(args[i + 1], -HUGE_VAL, HUGE_VAL, "a finite number > 0 after -bm");
+                if (!(bm > 0))
+                    fail("got \"-bm " + std::string(args[i + 1]) + "\" (material \"" + m.name + "\")",
+                         "a finite number > 0 after -bm");
                 i += 2;
             } else {
                 fail("option " + in_quotes(args[i]),
@@ -278,10 +281,15 @@ private:
                 m.mask_threshold = 0.5;
             }
         } else if (bump) {
+            // The technique the map implies, unless the material has a normal map (the
+            // more direct of the two; a scene file's mapping may choose another).
             m.height_map = path;
             m.bump_multiplier = bm;
+            if (m.mapping == SurfaceMapping::None)
+                m.mapping = SurfaceMapping::Bump;
         } else if (key == "norm") {
             m.normal_map = path;
+            m.mapping = SurfaceMapping::Normal;
         } else {
             m.displacement_map = path;
         }

@@ -287,6 +287,55 @@ void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem
                      {"planar", UvMapping::Planar}});
 }
 
+// The surface mapping fields of a material (/work/mapping_spec.md): the maps, the
+// technique and its parameters. An MTL material's values (norm, map_bump -bm) are the
+// defaults. Each technique needs its map; parameters need the map they act on.
+void parse_material_mapping(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
+{
+    const std::string who = " (material \"" + m.name + "\")";
+    auto map = [&](const char* key, const std::filesystem::path& current) -> std::filesystem::path {
+        const json* v = r.get(key);
+        if (v == nullptr)
+            return current;
+        if (!v->is_string() || v->get<std::string>().empty())
+            r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
+        std::filesystem::path p = v->get<std::string>();
+        return p.is_absolute() ? p : base_dir / p;
+    };
+    auto needs = [&](const char* key, bool ok, const char* what) {
+        if (r.has(key) && !ok)
+            r.fail(r.field(key) + who, *r.get(key),
+                   std::string(key) + " only together with " + what + " (the material has none)");
+    };
+    m.normal_map = map("normal_map", m.normal_map);
+    m.height_map = map("height_map", m.height_map);
+    needs("normal_map_y", !m.normal_map.empty(), "normal_map");
+    for (const char* key : {"bump_multiplier", "height_scale", "layers", "refinement"})
+        needs(key, !m.height_map.empty(), "height_map");
+    m.normal_flip_y = r.choice("normal_map_y", m.normal_flip_y, {{"+y", false}, {"-y", true}});
+    m.mapping = r.choice("mapping", m.mapping,
+                         {{"none", SurfaceMapping::None}, {"normal", SurfaceMapping::Normal},
+                          {"bump", SurfaceMapping::Bump}, {"parallax", SurfaceMapping::Parallax},
+                          {"occlusion", SurfaceMapping::Occlusion}, {"relief", SurfaceMapping::Relief}});
+    if (const json* b = r.get("bump_multiplier")) {
+        const double v = r.checked_number(*b, r.field("bump_multiplier") + who, 0.0, HUGE_VAL);
+        if (!(v > 0))
+            r.fail(r.field("bump_multiplier") + who, *b, "a finite number > 0");
+        m.bump_multiplier = v;
+    }
+    if (const json* h = r.get("height_scale"))
+        m.height_scale = r.checked_number(*h, r.field("height_scale") + who, 0.0, HUGE_VAL);
+    m.layers = r.integer("layers", m.layers, 1, 256);
+    m.refinement = r.integer("refinement", m.refinement, 0, 16);
+    const char* mapping_field = r.has("mapping") ? "mapping" : "from_mtl";
+    const json shown = r.has("mapping") ? *r.get("mapping") : json(mapping_name(m.mapping));
+    if (m.mapping == SurfaceMapping::Normal && m.normal_map.empty())
+        r.fail(r.field(mapping_field) + who, shown, "a normal_map too (mapping \"normal\" samples it)");
+    if (m.uses_mapping() && m.mapping != SurfaceMapping::Normal && m.height_map.empty())
+        r.fail(r.field(mapping_field) + who, shown,
+               std::string("a height_map too (mapping \"") + mapping_name(m.mapping) + "\" samples it)");
+}
+
 Material parse_material(const json& v, const std::string& path, const std::filesystem::path& file,
                         const std::filesystem::path& base_dir)
 {
@@ -315,6 +364,7 @@ Material parse_material(const json& v, const std::string& path, const std::files
     m.ks = r.vector<4>("Ks", m.ks);
     m.shininess = r.number("shininess", m.shininess, 0.0, 1e6);
     parse_material_textures(r, m, base_dir);
+    parse_material_mapping(r, m, base_dir);
     r.finish();
     return m;
 }
@@ -511,6 +561,28 @@ private:
 };
 
 } // namespace
+
+bool object_uses_mapping(const Scene& scene, size_t object)
+{
+    const Object& o = scene.objects[object];
+    bool mapped = scene.materials[o.material].uses_mapping();
+    for (const auto& [name, index] : o.face_materials)
+        mapped = mapped || scene.materials[index].uses_mapping();
+    return mapped;
+}
+
+const char* mapping_name(SurfaceMapping mapping)
+{
+    switch (mapping) {
+    case SurfaceMapping::None: return "none";
+    case SurfaceMapping::Normal: return "normal";
+    case SurfaceMapping::Bump: return "bump";
+    case SurfaceMapping::Parallax: return "parallax";
+    case SurfaceMapping::Occlusion: return "occlusion";
+    case SurfaceMapping::Relief: return "relief";
+    }
+    return "none";
+}
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& where)
 {

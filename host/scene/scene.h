@@ -52,6 +52,9 @@ enum class CombineMode { Multiply, Add };
 // Where texture coordinates come from: the mesh file, or generated on the host from the
 // object-space position (see host/texture/texture.h, generate_uvs).
 enum class UvMapping { Mesh, Spherical, Planar };
+// Surface mapping (/work/mapping_spec.md, README "Surface mapping"): which technique
+// perturbs the normal or shifts the texture coordinates of a pixel.
+enum class SurfaceMapping { None, Normal, Bump, Parallax, Occlusion, Relief };
 
 struct Material {
     std::string name = "default";
@@ -73,13 +76,21 @@ struct Material {
     FilterMode filter = FilterMode::Linear;
     UvMapping uv = UvMapping::Mesh;
     // MTL materials (host/scene/mtl.h). mask_invert turns the mask test around: discard
-    // where mask.r < mask_threshold (MTL's map_d is opacity, 1 = opaque). normal_map
-    // (norm), height_map (map_bump / bump; map_Disp goes to displacement_map) and
-    // bump_multiplier (-bm) are kept for the techniques that will read them; nothing
-    // samples them yet.
+    // where mask.r < mask_threshold (MTL's map_d is opacity, 1 = opaque).
     bool mask_invert = false;
+    // Surface mapping, per pixel (kernels/surface_mapping.h). normal_map: tangent space
+    // normals (MTL norm), normal_flip_y for DirectX's convention ("-y"); height_map: height
+    // in the red channel, 1 = top (MTL map_bump / bump). bump_multiplier scales the
+    // height's gradient in bump (MTL -bm); height_scale is the height field's depth in uv
+    // units, layers and refinement the search steps of occlusion and relief.
+    // displacement_map (MTL map_Disp) is kept; nothing samples it.
     std::filesystem::path normal_map, height_map, displacement_map;
+    SurfaceMapping mapping = SurfaceMapping::None;
+    bool normal_flip_y = false;
     double bump_multiplier = 1;
+    double height_scale = 0.05;
+    int layers = 32;
+    int refinement = 5;
     // Where the material came from: the MTL file (absolute) and its name there; empty for
     // a material of the scene file alone.
     std::filesystem::path from_mtl;
@@ -87,7 +98,8 @@ struct Material {
 
     bool has_texture() const { return !base_map.empty(); } // the kernels sample it
     bool has_mask() const { return !mask_map.empty(); }    // the rasterizer tests it
-    bool uses_uvs() const { return has_texture() || has_mask(); }
+    bool uses_mapping() const { return mapping != SurfaceMapping::None; } // needs tangents
+    bool uses_uvs() const { return has_texture() || has_mask() || uses_mapping(); }
 };
 
 struct Transform {
@@ -129,6 +141,13 @@ struct Scene {
     ShadingSettings shading;
     double light_cutoff = 0; // skip a light where its contribution cannot exceed this
 };
+
+// Whether object `object`'s material, or one of its per-face materials, uses surface
+// mapping (its mesh then needs tangents, host/mesh/tangents.h).
+bool object_uses_mapping(const Scene& scene, size_t object);
+
+// The scene file's name of a mapping technique ("none", "normal", "bump", ...).
+const char* mapping_name(SurfaceMapping mapping);
 
 // Parses JSON text; malformed text and numbers out of the range of a double throw
 // InputError naming `where` (a file name, or a file and line) and the field.

@@ -379,6 +379,10 @@ ShadeStats PixelShader::shade(const GBuffer& g, const ShadingInputs& inputs, Ima
     CLS_CHECK(coverage->fits(g));
     if (coverage->pixels_covered > 0 && coverage->max_material >= inputs.materials.size())
         throw_bad_material(g, inputs.materials.size());
+    if (kernel_maps_surfaces(inputs.textures.get()) && !g.has_tangents())
+        throw input_error("G-buffer: no tangent planes (T.X T.Y T.Z T.W), but a material of the scene has a "
+                          "mapping; expected a G-buffer rasterized from meshes with texture coordinates "
+                          "(clshade render --gbuffer-out writes them)");
 
     // Chunks wider than the kernel's 16 lanes need rows that they divide and no light
     // lists (a chunk must lie in one light tile).

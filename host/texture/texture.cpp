@@ -18,6 +18,28 @@ std::string material_field(const Scene& scene, size_t material, const char* fiel
            scene.materials[material].name + "\"." + field;
 }
 
+// The path of a map a material does not sample.
+const std::filesystem::path kNoMap;
+
+// A material's surface mapping as the kernels read it; `bind` gives a map's binding
+// (flags 0 for an empty path). The maps of an unmapped material are not bound.
+template <typename Bind>
+ClsMaterialMapping material_mapping(const Material& m, const Bind& bind)
+{
+    ClsMaterialMapping r{};
+    r.normal = bind(m.uses_mapping() ? m.normal_map : kNoMap);
+    r.height = bind(m.uses_mapping() ? m.height_map : kNoMap);
+    static const uint32_t technique[] = {CLS_MAPPING_NONE,     CLS_MAPPING_NORMAL,    CLS_MAPPING_BUMP,
+                                         CLS_MAPPING_PARALLAX, CLS_MAPPING_OCCLUSION, CLS_MAPPING_RELIEF};
+    r.technique = technique[static_cast<int>(m.mapping)];
+    r.flags = m.normal_flip_y ? CLS_MAPPING_FLIP_Y : 0u;
+    r.layers = static_cast<uint32_t>(m.layers);
+    r.refinement = static_cast<uint32_t>(m.refinement);
+    r.bump_multiplier = static_cast<float>(m.bump_multiplier);
+    r.height_scale = static_cast<float>(m.height_scale);
+    return r;
+}
+
 using ImageSource = std::function<TextureImage(const std::filesystem::path&, const std::string&)>;
 
 // Binds the scene's materials to their images, asking `source` for each file once. All
@@ -44,7 +66,9 @@ std::shared_ptr<const SceneTextures> bind_textures(const Scene& scene, const Ima
     for (size_t i = 0; i < scene.materials.size(); ++i) {
         const Material& m = scene.materials[i];
         const std::pair<const std::filesystem::path*, const char*> maps[] = {
-            {&m.base_map, "base_map"}, {&m.second_map, "second_map"}, {&m.mask_map, "mask_map"}};
+            {&m.base_map, "base_map"}, {&m.second_map, "second_map"}, {&m.mask_map, "mask_map"},
+            {m.uses_mapping() ? &m.normal_map : &kNoMap, "normal_map"},
+            {m.uses_mapping() ? &m.height_map : &kNoMap, "height_map"}};
         for (const auto& [file, field] : maps)
             if (!file->empty() && index_of(*file) == images.size()) {
                 const std::string who = material_field(scene, i, field);
@@ -84,6 +108,11 @@ std::shared_ptr<const SceneTextures> bind_textures(const Scene& scene, const Ima
         t->any_texture = t->any_texture || m.has_texture();
         t->any_second = t->any_second || !m.second_map.empty();
         t->any_mask = t->any_mask || m.has_mask();
+        t->mappings.push_back(material_mapping(m, bind));
+        if (m.uses_mapping()) {
+            t->techniques |= 1u << t->mappings.back().technique;
+            t->any_normal_map = t->any_normal_map || !m.normal_map.empty();
+        }
     }
     // OpenCL buffers may not be empty.
     if (t->texels8.empty())

@@ -20,12 +20,14 @@
 
 #include "host/common/aligned.h"
 #include "host/scene/scene.h"
+#include "kernels/surface_mapping.h"
 #include "kernels/texture_sampling.h"
 
 namespace clshade {
 
 static_assert(sizeof(ClsTextureBinding) == 16, "ClsTextureBinding must match the OpenCL layout");
 static_assert(sizeof(ClsMaterialTextures) == 48, "ClsMaterialTextures must match the OpenCL layout");
+static_assert(sizeof(ClsMaterialMapping) == 64, "ClsMaterialMapping must match the OpenCL layout");
 
 // The largest image side clshade takes (OpenGL's GL_MAX_TEXTURE_SIZE on common GPUs), and
 // the most texels of all a scene's images together (4 GiB of float texels).
@@ -63,6 +65,12 @@ struct SceneTextures {
     bool any_texture = false; // some material has a base_map (the kernels sample)
     bool any_second = false;  // some material has a second_map
     bool any_mask = false;    // some material has a mask_map (the rasterizer tests)
+    // Surface mapping (kernels/surface_mapping.h): one record per material, and which
+    // techniques the materials use (bit 1 << CLS_MAPPING_*), and whether a mapped material
+    // samples a normal map (mapping "normal", or a height technique with a normal_map).
+    std::vector<ClsMaterialMapping> mappings;
+    uint32_t techniques = 0;
+    bool any_normal_map = false;
     std::vector<std::filesystem::path> files; // the images loaded, in texel buffer order
 
     // Appends an image's texels (an RGBA8 buffer takes only eight_bit images); returns its
@@ -84,10 +92,17 @@ std::shared_ptr<const SceneTextures> load_scene_textures(const Scene& scene);
 std::shared_ptr<const SceneTextures> bind_scene_textures(
     const Scene& scene, const std::vector<std::pair<std::filesystem::path, TextureImage>>& images);
 
-// Whether the kernels take the texture arguments (some material has a base_map).
+// Whether the kernels sample base maps (some material has a base_map).
 inline bool kernel_samples_textures(const SceneTextures* textures)
 {
     return textures != nullptr && textures->any_texture;
+}
+
+// Whether the per-pixel kernel maps surfaces (some material has a mapping): it then takes
+// the texture arguments, the G-buffer's tangent planes and the materials' mappings.
+inline bool kernel_maps_surfaces(const SceneTextures* textures)
+{
+    return textures != nullptr && textures->techniques != 0;
 }
 
 } // namespace clshade

@@ -91,7 +91,9 @@ const Mesh& mesh_with_uvs(const Mesh& mesh, const Scene& scene, size_t object, M
     if (!mesh.has_uvs)
         throw input_error(scene.file.string(), ": objects[", object, "]: the mesh \"", o.mesh.string(),
                           "\" has no texture coordinates, but its material \"", m.name, "\" has a ",
-                          m.has_texture() ? "base_map" : "mask_map",
+                          m.has_texture() ? "base_map"
+                          : m.has_mask()  ? "mask_map"
+                                          : std::string("mapping \"") + mapping_name(m.mapping) + "\"",
                           "; expected a mesh with texture coordinates (OBJ vt, PLY u v or s t) or "
                           "\"uv\": \"spherical\" or \"planar\" in the material");
     return mesh;
