@@ -43,8 +43,10 @@ FaceTangent face_tangent(const Mesh& m, const uint32_t* idx)
     FaceTangent f;
     if (!(det != 0) || !std::isfinite(det))
         return f;
-    f.t = e1 * dv2 - e2 * dv1;
+    // dP/du = (e1 dv2 - e2 dv1) / det: the sign of det keeps the direction of growing u
+    // on mirrored faces (MikkTSpace's fS; mapping_spec.md, "Changes").
     f.sign = det > 0 ? 1 : -1;
+    f.t = (e1 * dv2 - e2 * dv1) * double(f.sign);
     return f;
 }
 

@@ -111,7 +111,7 @@ std::shared_ptr<const SceneTextures> bind_textures(const Scene& scene, const Ima
         t->mappings.push_back(material_mapping(m, bind));
         if (m.uses_mapping()) {
             t->techniques |= 1u << t->mappings.back().technique;
-            t->any_normal_map = t->any_normal_map || !m.normal_map.empty();
+            t->any_normal_map = t->any_normal_map || (!m.normal_map.empty() && m.mapping != SurfaceMapping::Bump);
         }
     }
     // OpenCL buffers may not be empty.
