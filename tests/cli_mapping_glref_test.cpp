@@ -61,8 +61,8 @@ Assets write_assets(const fs::path& dir)
 std::string quoted(const fs::path& p) { return "\"" + p.string() + "\""; }
 
 // The grid seen at a grazing angle (so that parallax shows), lit by a point light; on a
-// transparent background, objects opaque (Ke alpha 1). `material` is the JSON material's
-// fields after its name.
+// transparent background, objects opaque (Ke alpha 1). `material`: more JSON fields of the
+// material (none when empty).
 std::string oblique_scene(const fs::path& mesh, const std::string& material, int width = 400, int height = 300)
 {
     return R"({
@@ -72,8 +72,8 @@ std::string oblique_scene(const fs::path& mesh, const std::string& material, int
   "lights": [{"position": [1.2, -0.8, 1.6, 1], "space": "world", "ambient": [0.15, 0.15, 0.15, 0],
               "diffuse": [1, 0.95, 0.9, 0], "specular": [0.7, 0.7, 0.7, 0], "attenuation": [1, 0, 0]}],
   "materials": [{"name": "wall", "Ke": [0, 0, 0, 1], "Ka": [1, 1, 1, 0], "Kd": [0.8, 0.8, 0.8, 0],
-                 "Ks": [0.4, 0.4, 0.4, 0], "shininess": 24, )" +
-           material + R"(}],
+                 "Ks": [0.4, 0.4, 0.4, 0], "shininess": 24)" +
+           (material.empty() ? "" : ", " + material) + R"(}],
   "objects": [{"mesh": )" + quoted(mesh) + R"(, "material": "wall"}]
 })";
 }
@@ -331,7 +331,7 @@ MtlScene write_mtl_scene(const fs::path& dir, const Assets& a)
     MtlScene s;
     s.obj = write_file(dir / "wall.obj", grid_obj_text(16, 2, false, "mtllib wall.mtl\n", "usemtl bricks\n",
                                                        "usemtl panel\n"));
-    std::string text = oblique_scene(s.obj, "\"texture_mode\": \"modulate\"");
+    std::string text = oblique_scene(s.obj, "");
     const std::string named = R"(, "material": "wall"})";
     text.replace(text.find(named), named.size(), "}");
     s.scene = write_file(dir / "wall.json", text);
