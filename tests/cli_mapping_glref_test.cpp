@@ -280,6 +280,28 @@ TEST(GlrefMapping, FlatAndConstantHeightFieldsGiveTheFormulasFixedPoints)
     }
 }
 
+// Gouraud (--mode vertex) ignores the mapping: the image is the unmapped one.
+TEST(GlrefMapping, PerVertexModeIgnoresTheMapping)
+{
+    ASSERT_FALSE(glref_binary().empty());
+    const auto dir = temp_dir();
+    const Assets a = write_assets(dir);
+    const std::string colour = R"("base_map": )" + quoted(a.colour);
+    const auto plain = write_file(dir / "plain.json", oblique_scene(a.grid, colour));
+    const auto mapped = write_file(dir / "mapped.json", oblique_scene(a.grid, colour + R"(, "mapping": "relief", "normal_map": )" +
+                                                                               quoted(a.normal) + R"(, "height_map": )" +
+                                                                               quoted(a.height)));
+    std::string out;
+    for (const auto& scene : {plain, mapped}) {
+        ASSERT_EQ(run_command(glref_binary() + " " + scene.string() + " --mode vertex -o " +
+                                  (dir / (scene.stem().string() + ".png")).string(),
+                              &out),
+                  0)
+            << out;
+    }
+    EXPECT_EQ(fraction_equal(dir / "plain.png", dir / "mapped.png"), 1.0);
+}
+
 // Values outside the specification's table, and maps a mapping needs, are refused (exit 1)
 // with the field named.
 TEST(GlrefMapping, RefusesInvalidMappingFields)
@@ -447,6 +469,52 @@ TEST(MappingAgreement, MirroredUvNormalMapMatchesLlvmpipe)
     expect_agreement(render_both(dir, "mirrored",
                                  oblique_scene(a.mirrored, R"("mapping": "normal", "normal_map": )" + quoted(a.normal))),
                      kMinWithinNormalBumpParallax);
+}
+
+// A curved surface: the UV sphere (48 x 96, host/testing/shapes.h, uvs scaled by (6, 3)), where tangents vary per
+// vertex and are interpolated, seen from above the equator so that a pole shows; normal map,
+// then relief with the colour map.
+TEST(MappingAgreement, SphereNormalMapAndReliefMatchLlvmpipe)
+{
+    ASSERT_FALSE(glref_binary().empty());
+    const auto dir = temp_dir();
+    const Assets a = write_assets(dir);
+    Mesh mesh = make_uv_sphere(48, 96, 1.0f);
+    for (auto& uv : mesh.uvs)
+        uv *= glm::vec2(6, 3); // 12 bricks around, 12 rows from pole to pole
+    const auto sphere = write_obj(mesh, dir / "sphere.obj");
+    auto scene = [&](const std::string& material) {
+        std::string text = oblique_scene(sphere, material);
+        for (const auto& [from, to] : {std::pair<std::string, std::string>{R"("eye": [0.35, -1.9, 1.5])", R"("eye": [0.6, 2.2, 2.4])"},
+                                       {R"("position": [1.2, -0.8, 1.6, 1])", R"("position": [1.5, 3, 3, 1])"}})
+            text.replace(text.find(from), from.size(), to);
+        return text;
+    };
+    const std::string normal = R"("mapping": "normal", "normal_map": )" + quoted(a.normal);
+    expect_agreement(render_both(dir, "sphere-normal", scene(normal)), kMinWithinNormalBumpParallax, 20000);
+    expect_agreement(render_both(dir, "sphere-relief",
+                                 scene(R"("base_map": )" + quoted(a.colour) + R"(, "mapping": "relief", "height_scale": 0.03, )" +
+                                       R"("layers": 24, "refinement": 4, "height_map": )" + quoted(a.height))),
+                     kMinWithinSearches, 20000);
+}
+
+// The repository's OBJ + MTL example (meshes/cube_mtl.json: two materials, map_d with -clamp
+// on, illum ignored) as the README shows it.
+TEST(MappingAgreement, RepositoryCubeMtlMatchesLlvmpipe)
+{
+    ASSERT_FALSE(glref_binary().empty());
+    const auto dir = temp_dir();
+    const auto scene = source_dir() / "meshes" / "cube_mtl.json";
+    const auto gl_png = dir / "cube.gl.png", clshade_png = dir / "cube.clshade.png";
+    std::string out;
+    ASSERT_EQ(run_command(glref_binary() + " " + scene.string() + " -o " + gl_png.string(), &out), 0) << out;
+    ASSERT_EQ(run_command(std::string(clshade_binary()) + " render " + scene.string() + " -o " + clshade_png.string(), &out),
+              0)
+        << out;
+    // The background (0.05, 0.05, 0.08, 1) as RGBA8: (13, 13, 20, 255).
+    const ImageAgreement a = compare_rgba8_files(gl_png, clshade_png, 0xFF140D0Du, 2);
+    std::cout << "[agreement cube_mtl] " << a.summary() << "\n";
+    expect_agreement(a, kMinWithinNormalBumpParallax, 20000);
 }
 
 // The OBJ + MTL pair: per-face materials, norm (normal), map_bump -bm (bump), map_d (an
