@@ -1,6 +1,7 @@
 // clshade-glref: an independent OpenGL reference for clshade.
 //
-// Renders a clshade scene file with the classic GLSL Phong / Gouraud lighting shaders on Mesa's
+// Renders a clshade scene file with the classic GLSL Phong / Gouraud lighting shaders (with
+// textures, a mask, tangent-space surface mapping and OBJ + MTL per-face materials) on Mesa's
 // llvmpipe, offscreen through OSMesa (no window, no GPU), and writes the image as an 8-bit RGBA
 // PNG, top row first. It shares no code with clshade on purpose: it is the thing clshade's images
 // are checked against, and the llvmpipe timing baseline.
@@ -8,8 +9,9 @@
 //   clshade-glref SCENE.json -o OUT.png [--size WxH] [--mode pixel|vertex]
 //                 [--repeat N] [--time-json T.json]
 //
-// Layout of this file: GL entry points, scene file, meshes, camera, shaders, OSMesa context and
-// framebuffer, drawing, PNG output, main.
+// Layout of this file: GL entry points, scene file (with the MTL materials of mtl_reader.h),
+// meshes (tangents from tangent_frame.h), camera, shaders, OSMesa context and framebuffer,
+// drawing, PNG output, main.
 
 // The GL 3.x prototypes are declared only so that decltype() below can name their types; every
 // call goes through a pointer from OSMesaGetProcAddress (see GlApi).
