@@ -518,7 +518,8 @@ TEST(MappingAgreement, RepositoryCubeMtlMatchesLlvmpipe)
 }
 
 // The OBJ + MTL pair: per-face materials, norm (normal), map_bump -bm (bump), map_d (an
-// inverted mask at 0.5), d (alpha). The mask's edges make most of the coverage mismatch.
+// inverted mask at 0.5), d (alpha); then with a from_mtl override. The mask's edges make
+// the coverage mismatch.
 TEST(MappingAgreement, ObjMtlTwoMaterialsWithMaskMatchLlvmpipe)
 {
     ASSERT_FALSE(glref_binary().empty());
@@ -530,6 +531,16 @@ TEST(MappingAgreement, ObjMtlTwoMaterialsWithMaskMatchLlvmpipe)
         text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
     expect_agreement(render_both(dir, "wall-mtl", text), kMinWithinNormalBumpParallax, 20000);
+
+    // A from_mtl entry turns the bricks' mapping into occlusion (their norm map stays the
+    // normal map, at the shifted uv) for the faces that use them.
+    const std::string first = R"("materials": [)";
+    text.replace(text.find(first), first.size(),
+                 first + R"({"from_mtl": "wall.mtl", "name": "bricks", "mapping": "occlusion", "layers": 16, )" +
+                     R"("height_scale": 0.05, "height_map": "bricks_height.exr"}, )");
+    expect_agreement(render_both(dir, "wall-from-mtl", text), kMinWithinSearches, 20000);
+    EXPECT_LT(fraction_equal(dir / "wall-mtl.gl.png", dir / "wall-from-mtl.gl.png"), 0.9)
+        << "the from_mtl entry should change the bricks";
 }
 
 } // namespace
