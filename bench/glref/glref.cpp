@@ -754,19 +754,17 @@ void sortByGroup(std::vector<uint32_t>& triangles, const std::vector<int>& trian
     triangles.swap(sorted);
 }
 
-// Loads any format OpenMesh reads; polygons become fans from their first corner (as TriMesh
-// does). Normals from the file are used (normalised) when it has them; otherwise area-weighted
-// vertex normals are computed: the sum of the unnormalised face cross products around each
-// vertex, normalised. With `withUvs`, texture coordinates come from the file, per corner (OBJ
-// vt) or per vertex, and a vertex whose corners have different ones is split into one vertex
-// per distinct coordinate (normals stay those of the welded vertex, so seams stay invisible);
-// a file without any is an error. With `withTangents`, each vertex gets its tangent frame
-// (tangent_frame.h), which splits the vertices where mirrored uvs meet.
+// What OpenMesh found in a file.
+struct FileContents {
+    bool fileNormals = false, cornerUvs = false, vertexUvs = false;
+};
+
+// Reads `path` into `om` (with its uvs when options.withUvs); checks that a mesh that needs
+// uvs has them and that per-face materials match OpenMesh's faces.
 template <class OmMesh>
-Mesh loadMeshAs(const fs::path& path, const MeshOptions& options)
+FileContents readOpenMesh(const fs::path& path, const MeshOptions& options, OmMesh& om)
 {
     const bool withUvs = options.withUvs;
-    OmMesh om;
     om.request_vertex_normals();
     om.request_vertex_texcoords2D();
     if (withUvs)
@@ -780,44 +778,49 @@ Mesh loadMeshAs(const fs::path& path, const MeshOptions& options)
     if (!OpenMesh::IO::read_mesh(om, path.string(), opt)) {
         throw Error("cannot read mesh " + path.string());
     }
-    const bool fileNormals = opt.check(OpenMesh::IO::Options::VertexNormal);
-    const bool cornerUvs = withUvs && opt.check(OpenMesh::IO::Options::FaceTexCoord);
-    const bool vertexUvs = withUvs && opt.check(OpenMesh::IO::Options::VertexTexCoord);
-    if (withUvs && !cornerUvs && !vertexUvs) {
+    FileContents c;
+    c.fileNormals = opt.check(OpenMesh::IO::Options::VertexNormal);
+    c.cornerUvs = withUvs && opt.check(OpenMesh::IO::Options::FaceTexCoord);
+    c.vertexUvs = withUvs && opt.check(OpenMesh::IO::Options::VertexTexCoord);
+    if (withUvs && !c.cornerUvs && !c.vertexUvs) {
         throw Error("mesh " + path.string() +
-                    " has no texture coordinates, and its material maps "
-                    "a texture or uses a mapping");
+                    " has no texture coordinates, and its material maps a texture or uses a mapping");
     }
-    const bool grouped = !options.faceGroup.empty();
-    if (grouped && options.faceGroup.size() != om.n_faces()) {
-        throw Error("mesh " + path.string() + ": OpenMesh read " + std::to_string(om.n_faces()) +
-                    " faces of its " + std::to_string(options.faceGroup.size()) +
-                    " f lines, so its usemtl materials cannot be assigned");
+    if (!options.faceGroup.empty() && options.faceGroup.size() != om.n_faces()) {
+        throw Error("mesh " + path.string() + ": OpenMesh read " + std::to_string(om.n_faces()) + " faces of its " +
+                    std::to_string(options.faceGroup.size()) + " f lines, so its usemtl materials cannot be assigned");
     }
+    return c;
+}
 
-    // Output vertices: one per distinct (OpenMesh vertex, uv) pair; source[] is the former.
+// The mesh's triangles over output vertices: one per distinct (OpenMesh vertex, uv) pair.
+struct SplitTriangles {
+    std::vector<int> source;         // per output vertex: the OpenMesh vertex
+    std::vector<glm::vec2> uvs;      // per output vertex
+    std::vector<uint32_t> indices;   // output vertices, 3 per triangle
+    std::vector<uint32_t> welded;    // OpenMesh vertices, 3 per triangle
+    std::vector<int> triangleGroup;  // per triangle: its face's group
+};
+
+// Fans every polygon from its first corner. Without uvs the output vertices are OpenMesh's,
+// in its order; vertices in no face are kept (they count for the framing camera).
+template <class OmMesh>
+SplitTriangles splitAtUvSeams(const OmMesh& om, const FileContents& c, const MeshOptions& options)
+{
+    SplitTriangles out;
     std::map<std::tuple<int, float, float>, uint32_t> remap;
-    std::vector<int> source;
-    std::vector<glm::vec2> uvs;
-    std::vector<uint32_t> triangles; // OpenMesh vertex indices, 3 per triangle
-    std::vector<int> triangleGroup;
     auto addVertex = [&](int v, glm::vec2 uv) {
-        auto [it, inserted] = remap.try_emplace(std::make_tuple(v, uv.x, uv.y), uint32_t(source.size()));
+        auto [it, inserted] = remap.try_emplace(std::make_tuple(v, uv.x, uv.y), uint32_t(out.source.size()));
         if (inserted) {
-            source.push_back(v);
-            uvs.push_back(uv);
+            out.source.push_back(v);
+            out.uvs.push_back(uv);
         }
         return it->second;
     };
-    // Without uvs the output vertices are OpenMesh's, in its order.
-    if (!withUvs) {
+    if (!options.withUvs) {
         for (auto v : om.vertices())
             addVertex(v.idx(), glm::vec2(0));
     }
-    Mesh mesh;
-    mesh.withUvs = withUvs;
-    mesh.withTangents = options.withTangents;
-    mesh.indices.reserve(3 * om.n_faces());
     std::vector<uint32_t> corners, cornerSources;
     for (auto f : om.faces()) {
         corners.clear();
@@ -825,38 +828,43 @@ Mesh loadMeshAs(const fs::path& path, const MeshOptions& options)
         for (auto he : om.fh_range(f)) {
             auto v = om.to_vertex_handle(he);
             glm::vec2 uv(0);
-            if (cornerUvs) {
+            if (c.cornerUvs) {
                 uv = {om.texcoord2D(he)[0], om.texcoord2D(he)[1]};
-            } else if (vertexUvs) {
+            } else if (c.vertexUvs) {
                 uv = {om.texcoord2D(v)[0], om.texcoord2D(v)[1]};
             }
             corners.push_back(addVertex(v.idx(), uv));
             cornerSources.push_back(uint32_t(v.idx()));
         }
         for (size_t k = 1; k + 1 < corners.size(); ++k) {
-            mesh.indices.insert(mesh.indices.end(), {corners[0], corners[k], corners[k + 1]});
-            triangles.insert(triangles.end(), {cornerSources[0], cornerSources[k], cornerSources[k + 1]});
-            triangleGroup.push_back(grouped ? options.faceGroup[size_t(f.idx())] : 0);
+            out.indices.insert(out.indices.end(), {corners[0], corners[k], corners[k + 1]});
+            out.welded.insert(out.welded.end(), {cornerSources[0], cornerSources[k], cornerSources[k + 1]});
+            out.triangleGroup.push_back(options.faceGroup.empty() ? 0 : options.faceGroup[size_t(f.idx())]);
         }
     }
-    // Vertices in no face still count for the framing camera.
     std::vector<bool> used(om.n_vertices(), false);
-    for (int v : source)
+    for (int v : out.source)
         used[size_t(v)] = true;
     for (auto v : om.vertices()) {
         if (!used[size_t(v.idx())])
             addVertex(v.idx(), glm::vec2(0));
     }
+    return out;
+}
 
-    // Area-weighted normals over the welded mesh, needed where the file has none. OpenMesh also
-    // adds vertices of its own (copies of a vertex on a "complex edge") that get no file normal:
-    // those use these too.
-    std::vector<glm::dvec3> normals = areaWeightedNormals(om, triangles);
-    size_t computed = 0;
+// Per OpenMesh vertex: the file's normal (normalised) where it has one, else the area-weighted
+// one. OpenMesh also adds vertices of its own (copies of a vertex on a "complex edge") that get
+// no file normal: those use the area-weighted one too. `computed` counts those.
+template <class OmMesh>
+std::vector<glm::dvec3> vertexNormals(const OmMesh& om, const FileContents& c, const std::vector<uint32_t>& welded,
+                                      size_t& computed)
+{
+    std::vector<glm::dvec3> normals = areaWeightedNormals(om, welded);
+    computed = 0;
     for (auto v : om.vertices()) {
         glm::dvec3& n = normals[v.idx()];
         const auto& fn = om.normal(v);
-        if (fileNormals && fn.sqrnorm() > 0) {
+        if (c.fileNormals && fn.sqrnorm() > 0) {
             n = {fn[0], fn[1], fn[2]};
         } else {
             ++computed;
@@ -864,60 +872,80 @@ Mesh loadMeshAs(const fs::path& path, const MeshOptions& options)
         double len = glm::length(n);
         n = len > 0 ? n / len : glm::dvec3(0, 0, 1); // a vertex in no triangle
     }
+    return normals;
+}
+
+// Loads any format OpenMesh reads; polygons become fans from their first corner (as TriMesh
+// does). Normals from the file are used (normalised) when it has them; otherwise area-weighted
+// vertex normals are computed: the sum of the unnormalised face cross products around each
+// vertex, normalised. With `withUvs`, texture coordinates come from the file, per corner (OBJ
+// vt) or per vertex, and a vertex whose corners have different ones is split into one vertex
+// per distinct coordinate (normals stay those of the welded vertex, so seams stay invisible);
+// a file without any is an error. With `withTangents`, each vertex gets its tangent frame
+// (tangent_frame.h), which splits the vertices where mirrored uvs meet.
+template <class OmMesh>
+Mesh loadMeshAs(const fs::path& path, const MeshOptions& options)
+{
+    OmMesh om;
+    const FileContents contents = readOpenMesh(path, options, om);
+    SplitTriangles split = splitAtUvSeams(om, contents, options);
+    size_t computed = 0;
+    const std::vector<glm::dvec3> normals = vertexNormals(om, contents, split.welded, computed);
     auto point = [&](int v) {
         const auto& p = om.point(typename OmMesh::VertexHandle(v));
         return glm::dvec3(p[0], p[1], p[2]);
     };
 
+    Mesh mesh;
+    mesh.withUvs = options.withUvs;
+    mesh.withTangents = options.withTangents;
     // Tangents, on the vertices split at uv seams; a mirrored-uv vertex is split again.
     glref::TangentFrame frame;
     if (options.withTangents) {
         glref::TangentInput in;
-        for (size_t i = 0; i < source.size(); ++i) {
-            in.positions.push_back(point(source[i]));
-            in.normals.push_back(normals[size_t(source[i])]);
-            in.uvs.push_back(glm::dvec2(uvs[i]));
+        for (size_t i = 0; i < split.source.size(); ++i) {
+            in.positions.push_back(point(split.source[i]));
+            in.normals.push_back(normals[size_t(split.source[i])]);
+            in.uvs.push_back(glm::dvec2(split.uvs[i]));
         }
-        in.triangles = mesh.indices;
+        in.triangles = split.indices;
         frame = glref::computeTangents(in);
         mesh.indices = frame.triangles;
     } else {
-        for (uint32_t i = 0; i < source.size(); ++i)
+        for (uint32_t i = 0; i < split.source.size(); ++i)
             frame.source.push_back(i);
+        mesh.indices = split.indices;
     }
-    sortByGroup(mesh.indices, triangleGroup, grouped ? size_t(*std::max_element(options.faceGroup.begin(),
-                                                                                options.faceGroup.end())) + 1
-                                                     : 1,
-                mesh.groupStart);
+    const size_t groups =
+        options.faceGroup.empty() ? 1 : size_t(*std::max_element(options.faceGroup.begin(), options.faceGroup.end())) + 1;
+    sortByGroup(mesh.indices, split.triangleGroup, groups, mesh.groupStart);
 
     const size_t stride = mesh.stride();
     mesh.vertices.resize(stride * frame.source.size());
     for (size_t i = 0; i < frame.source.size(); ++i) {
         float* out = &mesh.vertices[stride * i];
-        const size_t split = frame.source[i];
-        const glm::dvec3 p = point(source[split]), n = normals[size_t(source[split])];
+        const size_t s = frame.source[i];
+        const glm::dvec3 p = point(split.source[s]), n = normals[size_t(split.source[s])];
         for (int k = 0; k < 3; ++k) {
             out[k] = float(p[k]);
             out[3 + k] = float(n[k]);
         }
-        if (withUvs) {
-            out[6] = uvs[split].x;
-            out[7] = uvs[split].y;
+        if (mesh.withUvs) {
+            out[6] = split.uvs[s].x;
+            out[7] = split.uvs[s].y;
         }
-        if (options.withTangents) {
-            for (int k = 0; k < 4; ++k)
-                out[8 + k] = float(frame.tangents[i][k]);
-        }
+        for (int k = 0; mesh.withTangents && k < 4; ++k)
+            out[8 + k] = float(frame.tangents[i][k]);
     }
     std::cerr << "mesh " << path.string() << ": " << mesh.vertexCount() << " vertices";
-    if (withUvs) {
+    if (mesh.withUvs) {
         std::cerr << " (" << om.n_vertices() << " before splitting at texture seams), uvs per "
-                  << (cornerUvs ? "corner" : "vertex");
+                  << (contents.cornerUvs ? "corner" : "vertex");
     }
-    if (options.withTangents)
+    if (mesh.withTangents)
         std::cerr << ", tangents (" << frame.splitVertices << " vertices split at mirrored uvs)";
     std::cerr << ", " << mesh.triangleCount() << " triangles, normals ";
-    if (!fileNormals) {
+    if (!contents.fileNormals) {
         std::cerr << "computed (area-weighted)\n";
     } else {
         std::cerr << "from the file (" << computed << " vertices without one: area-weighted)\n";
