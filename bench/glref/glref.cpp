@@ -520,9 +520,11 @@ std::vector<Material> readMaterials(const json& j, const fs::path& folder, MtlMa
 }
 
 // An object without a material (or with "mtl") on an OBJ with mtllib statements: its faces
-// take the materials their usemtl names (overridden by from_mtl entries). Without mtllib the
-// object keeps its material, unless it asked for "mtl" (`required`).
-void bindObjMaterials(Object& obj, bool required, MtlMaterials& mtl, const std::string& where)
+// take the materials their usemtl names (overridden by from_mtl entries), those before the
+// first usemtl `beforeUsemtl`. Without mtllib the object keeps its material, unless it asked
+// for "mtl" (`required`).
+void bindObjMaterials(Object& obj, bool required, const Material& beforeUsemtl, MtlMaterials& mtl,
+                      const std::string& where)
 {
     const std::string ext = lower(obj.mesh.extension().string());
     if (ext != ".obj" || !fs::is_regular_file(obj.mesh)) {
@@ -540,9 +542,37 @@ void bindObjMaterials(Object& obj, bool required, MtlMaterials& mtl, const std::
     for (const std::string& name : om.faceMaterial) {
         auto [it, inserted] = groups.try_emplace(name, int(obj.faceMaterials.size()));
         if (inserted)
-            obj.faceMaterials.push_back(name.empty() ? obj.material : objMaterial(name, om, mtl, obj.mesh));
+            obj.faceMaterials.push_back(name.empty() ? beforeUsemtl : objMaterial(name, om, mtl, obj.mesh));
         obj.faceGroup.push_back(it->second);
     }
+}
+
+// One of "objects". Without "material" (or with "mtl") an OBJ with mtllib statements gets
+// per-face materials; faces before its first usemtl take the scene's first material.
+Object readObject(const json& o, const std::string& where, const fs::path& folder,
+                  const std::vector<Material>& materials, MtlMaterials& mtl)
+{
+    checkKeys(o, where, {"mesh", "material", "cull", "transform"});
+    Object obj;
+    std::string mesh = readString(o, "mesh", "", where);
+    if (mesh.empty())
+        throw Error(where + ".mesh: missing");
+    obj.mesh = (fs::path(mesh).is_absolute() ? fs::path(mesh) : folder / mesh).lexically_normal();
+    const std::string name = readString(o, "material", "", where);
+    if (o.contains("material") && name != "mtl") {
+        auto it = std::find_if(materials.begin(), materials.end(), [&](const Material& m) { return m.name == name; });
+        if (it == materials.end()) {
+            throw Error(where + ".material: no material named \"" + name + "\" in \"materials\"");
+        }
+        obj.material = *it;
+    } else {
+        bindObjMaterials(obj, name == "mtl", materials.empty() ? obj.material : materials.front(), mtl, where);
+    }
+    if (o.contains("transform"))
+        obj.model = readTransform(o["transform"], where + ".transform");
+    std::string cull = readString(o, "cull", "none", where);
+    obj.cull = cull == "back" ? Cull::Back : cull == "front" ? Cull::Front : Cull::None;
+    return obj;
 }
 
 Scene loadScene(const fs::path& file)
@@ -615,42 +645,13 @@ Scene loadScene(const fs::path& file)
 
     MtlMaterials mtl;
     const fs::path folder = file.parent_path();
-    std::vector<Material> materialList = readMaterials(j, folder, mtl);
-    std::map<std::string, Material> materials;
-    for (const Material& m : materialList)
-        materials[m.name] = m;
+    const std::vector<Material> materialList = readMaterials(j, folder, mtl);
 
     if (!j.contains("objects") || !j["objects"].is_array() || j["objects"].empty()) {
         throw Error(file.string() + ": \"objects\" must be a non-empty array");
     }
-    for (size_t i = 0; i < j["objects"].size(); ++i) {
-        const json& o = j["objects"][i];
-        std::string where = "objects[" + std::to_string(i) + "]";
-        checkKeys(o, where, {"mesh", "material", "cull", "transform"});
-        Object obj;
-        std::string mesh = readString(o, "mesh", "", where);
-        if (mesh.empty())
-            throw Error(where + ".mesh: missing");
-        obj.mesh = (fs::path(mesh).is_absolute() ? fs::path(mesh) : folder / mesh).lexically_normal();
-        const std::string name = readString(o, "material", "", where);
-        if (o.contains("material") && name != "mtl") {
-            auto it = materials.find(name);
-            if (it == materials.end()) {
-                throw Error(where + ".material: no material named \"" + name + "\" in \"materials\"");
-            }
-            obj.material = it->second;
-        } else {
-            // Faces before the first usemtl take the scene's first material.
-            if (!materialList.empty())
-                obj.material = materialList.front();
-            bindObjMaterials(obj, name == "mtl", mtl, where);
-        }
-        if (o.contains("transform"))
-            obj.model = readTransform(o["transform"], where + ".transform");
-        std::string cull = readString(o, "cull", "none", where);
-        obj.cull = cull == "back" ? Cull::Back : cull == "front" ? Cull::Front : Cull::None;
-        s.objects.push_back(obj);
-    }
+    for (size_t i = 0; i < j["objects"].size(); ++i)
+        s.objects.push_back(readObject(j["objects"][i], "objects[" + std::to_string(i) + "]", folder, materialList, mtl));
 
     // Shading: space "world" is the same model in other coordinates (clshade's README: the
     // two agree to float rounding), so it is drawn in view space like "view". precision and
@@ -1794,6 +1795,58 @@ void drawFrame(const Frame& fr)
     }
 }
 
+// The GL objects of a run, each made once: meshes, programs (one per ProgramKey) and textures
+// (one per file, wrap and filter).
+struct GpuResources {
+    std::map<const Mesh*, std::unique_ptr<GpuMesh>> meshes;
+    std::map<ProgramKey, GLuint> programs;
+    std::map<std::tuple<fs::path, bool, bool>, std::unique_ptr<Texture>> textures;
+    GpuResources() = default;
+    GpuResources(const GpuResources&) = delete;
+    GpuResources& operator=(const GpuResources&) = delete;
+    ~GpuResources()
+    {
+        for (const auto& [key, p] : programs)
+            gl.DeleteProgram(p);
+    }
+
+    const Texture* texture(const fs::path& file, const Material& m, const char* field)
+    {
+        if (file.empty())
+            return nullptr;
+        auto& t = textures[std::make_tuple(file, m.clamp, m.nearest)];
+        if (!t)
+            t = std::make_unique<Texture>(file, m.clamp, m.nearest, "material \"" + m.name + "\" " + field);
+        return t.get();
+    }
+};
+
+// Adds the draw items of object `o` drawn with `mesh`: one per face group (per-face materials),
+// else one, each with its program and textures.
+void addDrawItems(Frame& frame, const Object& o, const Mesh& mesh, GpuResources& res, const std::vector<Light>& lights,
+                  bool vertexMode, const char* glslVersionLine)
+{
+    auto& g = res.meshes[&mesh];
+    if (!g)
+        g = std::make_unique<GpuMesh>(mesh);
+    const std::vector<size_t>& start = mesh.groupStart;
+    for (size_t group = 0; group + 1 < start.size(); ++group) {
+        const Material& m = o.faceMaterials.empty() ? o.material : o.faceMaterials[group];
+        const ProgramKey key = programKey(m, vertexMode);
+        GLuint& p = res.programs[key];
+        if (!p) {
+            p = buildProgram(vertexMode, key, glslVersionLine);
+            setLights(p, lights, frame.view);
+        }
+        DrawItem item{&o, &m, g.get(), start[group], start[group + 1] - start[group], p, {}};
+        item.textures = {res.texture(m.baseMap, m, "base_map"), res.texture(m.secondMap, m, "second_map"),
+                         res.texture(m.maskMap, m, "mask_map"), res.texture(m.normalMap, m, "normal_map"),
+                         res.texture(m.heightMap, m, "height_map")};
+        if (item.count > 0)
+            frame.items.push_back(item);
+    }
+}
+
 // Reads the bound framebuffer back as RGBA8, top row first.
 std::vector<uint8_t> readPixelsTopDown(int width, int height)
 {
@@ -1896,40 +1949,10 @@ int run(int argc, char** argv)
     frame.view = glm::lookAt(cam.eye, cam.target, cam.up);
     frame.projection = glm::perspective(glm::radians(cam.fovyDeg), aspect, cam.zNear, cam.zFar);
     frame.background = scene.background;
-    std::map<const Mesh*, std::unique_ptr<GpuMesh>> gpuMeshes;
-    std::map<ProgramKey, GLuint> programs;
-    std::map<std::tuple<fs::path, bool, bool>, std::unique_ptr<Texture>> textures;
-    auto texture = [&](const fs::path& file, const Material& m, const char* field) -> const Texture* {
-        if (file.empty())
-            return nullptr;
-        auto& t = textures[std::make_tuple(file, m.clamp, m.nearest)];
-        if (!t) {
-            t = std::make_unique<Texture>(file, m.clamp, m.nearest, "material \"" + m.name + "\" " + field);
-        }
-        return t.get();
-    };
-    for (size_t i = 0; i < scene.objects.size(); ++i) {
-        const Object& o = scene.objects[i];
-        auto& g = gpuMeshes[meshes[i]];
-        if (!g)
-            g = std::make_unique<GpuMesh>(*meshes[i]);
-        const std::vector<size_t>& start = meshes[i]->groupStart;
-        for (size_t group = 0; group + 1 < start.size(); ++group) {
-            const Material& m = o.faceMaterials.empty() ? o.material : o.faceMaterials[group];
-            const ProgramKey key = programKey(m, mode == "vertex");
-            GLuint& p = programs[key];
-            if (!p) {
-                p = buildProgram(mode == "vertex", key, context.glslVersionLine());
-                setLights(p, scene.lights, frame.view);
-            }
-            DrawItem item{&o, &m, g.get(), start[group], start[group + 1] - start[group], p, {}};
-            item.textures = {texture(m.baseMap, m, "base_map"), texture(m.secondMap, m, "second_map"),
-                             texture(m.maskMap, m, "mask_map"), texture(m.normalMap, m, "normal_map"),
-                             texture(m.heightMap, m, "height_map")};
-            if (item.count > 0)
-                frame.items.push_back(item);
-        }
-    }
+    GpuResources resources;
+    for (size_t i = 0; i < scene.objects.size(); ++i)
+        addDrawItems(frame, scene.objects[i], *meshes[i], resources, scene.lights, mode == "vertex",
+                     context.glslVersionLine());
     checkGl("setting up");
 
     // The timed part: clear + draw + glFinish, N times. The first run includes llvmpipe's
@@ -1946,8 +1969,6 @@ int run(int argc, char** argv)
     std::cerr << "first run " << ms.front() << " ms (includes llvmpipe's shader compilation)\n";
 
     writePng(outPath, scene.width, scene.height, readPixelsTopDown(scene.width, scene.height));
-    for (const auto& [key, p] : programs)
-        gl.DeleteProgram(p);
 
     json timing = {{"median_ms", median(ms)}, {"min_ms", *std::min_element(ms.begin(), ms.end())},
                    {"runs", repeat},          {"width", scene.width},
