@@ -304,6 +304,16 @@ bool readChoice(const json& j, const char* key, const char* first, const char* s
     return v == second;
 }
 
+// The image path at j[key], relative to `folder`, into `out` (empty: none); `out` stays as it
+// is without the key.
+void readPath(const json& j, const char* key, const std::string& where, const fs::path& folder, fs::path& out)
+{
+    if (!j.contains(key))
+        return;
+    const std::string file = readString(j, key, "", where);
+    out = file.empty() ? fs::path() : (fs::path(file).is_absolute() ? fs::path(file) : folder / file).lexically_normal();
+}
+
 // An integer in [lo, hi] at j[key], or def.
 int readInteger(const json& j, const char* key, int def, int lo, int hi, const std::string& where)
 {
@@ -321,13 +331,7 @@ int readInteger(const json& j, const char* key, int def, int lo, int hi, const s
 // The mapping fields of a material (the mapping specification's table), on top of `m`.
 void readMapping(const json& j, const std::string& where, const fs::path& folder, Material& m)
 {
-    auto map = [&](const char* key, fs::path& out) {
-        if (!j.contains(key))
-            return;
-        const std::string file = readString(j, key, "", where);
-        out = file.empty() ? fs::path()
-                           : (fs::path(file).is_absolute() ? fs::path(file) : folder / file).lexically_normal();
-    };
+    auto map = [&](const char* key, fs::path& out) { readPath(j, key, where, folder, out); };
     map("normal_map", m.normalMap);
     map("height_map", m.heightMap);
     if (j.contains("normal_map_y")) {
@@ -381,13 +385,7 @@ Material readMaterial(const json& j, const std::string& where, const fs::path& f
     m.Kd = readVec(j, "Kd", m.Kd, where);
     m.Ks = readVec(j, "Ks", m.Ks, where);
     m.shininess = readNumber(j, "shininess", m.shininess, where);
-    auto map = [&](const char* key, fs::path& out) {
-        if (!j.contains(key))
-            return;
-        std::string file = readString(j, key, "", where);
-        out = file.empty() ? fs::path()
-                           : (fs::path(file).is_absolute() ? fs::path(file) : folder / file).lexically_normal();
-    };
+    auto map = [&](const char* key, fs::path& out) { readPath(j, key, where, folder, out); };
     map("base_map", m.baseMap);
     map("second_map", m.secondMap);
     map("mask_map", m.maskMap);
@@ -416,26 +414,6 @@ std::string lower(std::string s)
     for (char& c : s)
         c = char(std::tolower(static_cast<unsigned char>(c)));
     return s;
-}
-
-// The material an OBJ's `usemtl name` gives: the first of its libraries that defines it, or
-// the from_mtl entry that overrides it.
-Material fromMtl(const glref::MtlMaterial& mtl, const glref::MtlLibrary& lib);
-template <class Libraries>
-Material objMaterial(const std::string& name, const glref::ObjMaterials& om, Libraries& mtl, const fs::path& obj)
-{
-    std::string names;
-    for (const fs::path& file : om.libraries) {
-        const glref::MtlLibrary& lib = mtl.library(file);
-        if (const glref::MtlMaterial* m = lib.find(name)) {
-            auto it = mtl.overrides.find({lib.file, name});
-            Material out = it != mtl.overrides.end() ? it->second : fromMtl(*m, lib);
-            checkMappingMaps(out, lib.file.string() + ": " + name);
-            return out;
-        }
-        names += (names.empty() ? "" : ", ") + file.string();
-    }
-    throw Error(obj.string() + ": usemtl " + name + ": no such material in " + names);
 }
 
 // An MTL material as a scene material, as clshade's README ("OBJ and MTL materials") defines
@@ -489,6 +467,24 @@ struct MtlMaterials {
         return it->second;
     }
 };
+
+// The material an OBJ's `usemtl name` gives: the first of its libraries that defines it, or
+// the from_mtl entry that overrides it.
+Material objMaterial(const std::string& name, const glref::ObjMaterials& om, MtlMaterials& mtl, const fs::path& obj)
+{
+    std::string names;
+    for (const fs::path& file : om.libraries) {
+        const glref::MtlLibrary& lib = mtl.library(file);
+        if (const glref::MtlMaterial* m = lib.find(name)) {
+            auto it = mtl.overrides.find({lib.file, name});
+            Material out = it != mtl.overrides.end() ? it->second : fromMtl(*m, lib);
+            checkMappingMaps(out, lib.file.string() + ": " + name);
+            return out;
+        }
+        names += (names.empty() ? "" : ", ") + file.string();
+    }
+    throw Error(obj.string() + ": usemtl " + name + ": no such material in " + names);
+}
 
 // "materials", in order. An entry with "from_mtl" starts from that MTL file's material of
 // its name and replaces the fields it gives; it also overrides that material where an OBJ
@@ -560,8 +556,9 @@ Object readObject(const json& o, const std::string& where, const fs::path& folde
     obj.mesh = (fs::path(mesh).is_absolute() ? fs::path(mesh) : folder / mesh).lexically_normal();
     const std::string name = readString(o, "material", "", where);
     if (o.contains("material") && name != "mtl") {
-        auto it = std::find_if(materials.begin(), materials.end(), [&](const Material& m) { return m.name == name; });
-        if (it == materials.end()) {
+        // The last of that name, as a later entry replaces an earlier one.
+        auto it = std::find_if(materials.rbegin(), materials.rend(), [&](const Material& m) { return m.name == name; });
+        if (it == materials.rend()) {
             throw Error(where + ".material: no material named \"" + name + "\" in \"materials\"");
         }
         obj.material = *it;

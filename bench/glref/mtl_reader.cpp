@@ -92,13 +92,13 @@ private:
         throw InputError(file_.string() + ": line " + std::to_string(lineNumber_) + ": " + tokens_[0] + ": " + what);
     }
 
-    double number(const std::string& token, double lo, double hi) const
+    // A finite number in [lo, hi]; `expected` says which, for the message.
+    double number(const std::string& token, double lo, double hi, const char* expected) const
     {
         char* end = nullptr;
         const double d = std::strtod(token.c_str(), &end);
-        if (token.empty() || *end != '\0' || !std::isfinite(d) || d < lo || d > hi) {
-            fail("got \"" + token + "\", expected a number from " + std::to_string(lo) + " to " + std::to_string(hi));
-        }
+        if (token.empty() || *end != '\0' || !std::isfinite(d) || d < lo || d > hi)
+            fail("got \"" + token + "\", expected " + expected);
         return d;
     }
 
@@ -108,17 +108,20 @@ private:
         if (key_ == "ka" || key_ == "kd" || key_ == "ks" || key_ == "ke") {
             if (args != 1 && args != 3)
                 fail("expected r [g b]");
-            glm::dvec3 c(number(tokens_[1], 0, 1e30));
+            const char* colour = "a finite number >= 0";
+            glm::dvec3 c(number(tokens_[1], 0, HUGE_VAL, colour));
             if (args == 3)
-                c = {c.x, number(tokens_[2], 0, 1e30), number(tokens_[3], 0, 1e30)};
+                c = {c.x, number(tokens_[2], 0, HUGE_VAL, colour), number(tokens_[3], 0, HUGE_VAL, colour)};
             (key_ == "ka" ? m.Ka : key_ == "kd" ? m.Kd : key_ == "ks" ? m.Ks : m.Ke) = c;
         } else if (key_ == "ns" || key_ == "d" || key_ == "tr") {
             if (args != 1)
                 fail("expected one number");
-            if (key_ == "ns")
-                m.Ns = number(tokens_[1], 0, 1e6);
-            else
-                m.opacity = key_ == "d" ? number(tokens_[1], 0, 1) : 1 - number(tokens_[1], 0, 1);
+            if (key_ == "ns") {
+                m.Ns = number(tokens_[1], 0, 1e6, "a number from 0 to 1000000");
+            } else {
+                const double a = number(tokens_[1], 0, 1, "a number from 0 to 1");
+                m.opacity = key_ == "d" ? a : 1 - a; // Tr is transparency
+            }
         } else if (key_ == "map_kd" || key_ == "map_d" || key_ == "norm" || key_ == "map_bump" || key_ == "bump") {
             map(m);
         } else {
@@ -137,7 +140,7 @@ private:
             if (i + 1 >= tokens_.size())
                 fail("option " + tokens_[i] + " without a value");
             if (tokens_[i] == "-bm" && (key_ == "map_bump" || key_ == "bump")) {
-                bm = number(tokens_[i + 1], 1e-30, 1e30);
+                bm = number(tokens_[i + 1], std::nextafter(0.0, 1.0), HUGE_VAL, "a finite number > 0");
             } else if (tokens_[i] == "-clamp" && (tokens_[i + 1] == "on" || tokens_[i + 1] == "off")) {
                 const bool clamp = tokens_[i + 1] == "on";
                 if (m.clamp && *m.clamp != clamp)
