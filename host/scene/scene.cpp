@@ -270,9 +270,9 @@ void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem
     needs("combine", !m.second_map.empty(), "second_map");
     needs("mask_threshold", m.has_mask(), "mask_map");
     needs("texture_mode", m.has_texture(), "base_map");
-    needs("wrap", m.uses_uvs(), "base_map or mask_map");
-    needs("filter", m.uses_uvs(), "base_map or mask_map");
-    needs("uv", m.uses_uvs(), "base_map or mask_map");
+    needs("wrap", m.uses_uvs(), "base_map or mask_map or a mapping");
+    needs("filter", m.uses_uvs(), "base_map or mask_map or a mapping");
+    needs("uv", m.uses_uvs(), "base_map or mask_map or a mapping");
     m.combine = r.choice("combine", m.combine,
                          {{"multiply", CombineMode::Multiply}, {"add", CombineMode::Add}});
     if (const json* t = r.get("mask_threshold"))
@@ -363,8 +363,8 @@ Material parse_material(const json& v, const std::string& path, const std::files
     m.kd = r.vector<4>("Kd", m.kd);
     m.ks = r.vector<4>("Ks", m.ks);
     m.shininess = r.number("shininess", m.shininess, 0.0, 1e6);
+    parse_material_mapping(r, m, base_dir); // first: a mapping samples with wrap and filter too
     parse_material_textures(r, m, base_dir);
-    parse_material_mapping(r, m, base_dir);
     r.finish();
     return m;
 }
