@@ -418,7 +418,7 @@ TEST(TextureScene, FieldsWithoutTheirMapAndBadValuesAreErrors)
              Case{R"({"name": "m", "base_map": "a.png", "uv": "cube"})", "expected one of \"mesh\" \"spherical\" \"planar\""},
              Case{R"({"name": "m", "base_map": "a.png", "texture_mode": "decal"})", "expected one of \"modulate\" \"replace\""},
              Case{R"({"name": "m", "base_map": "a.png", "second_map": "b.png", "combine": "sub"})", "expected one of \"multiply\" \"add\""},
-             Case{R"({"name": "m", "base_map": "a.png", "normal_map": "n.png"})", "materials[0].normal_map: unknown key"},
+             Case{R"({"name": "m", "base_map": "a.png", "normal_mpa": "n.png"})", "materials[0].normal_mpa: unknown key"},
          }) {
         std::string e = scene_error(with_material(c.material));
         EXPECT_NE(e.find(c.message), std::string::npos) << c.material << "\n  -> " << e;

@@ -71,9 +71,10 @@ public:
         return v->get<std::string>();
     }
 
+    // `who` follows the field in messages, e.g. ` (material "brick")`.
     template <typename Enum>
     Enum choice(const char* key, Enum fallback,
-                std::initializer_list<std::pair<const char*, Enum>> options)
+                std::initializer_list<std::pair<const char*, Enum>> options, const std::string& who = "")
     {
         const json* v = get(key);
         if (v == nullptr)
@@ -84,7 +85,7 @@ public:
                 return value;
             expected += std::string(" \"") + name + "\"";
         }
-        fail(field(key), *v, expected);
+        fail(field(key) + who, *v, expected);
     }
 
     // A fixed-size array of finite numbers within [min, max].
@@ -312,21 +313,30 @@ void parse_material_mapping(ObjectReader& r, Material& m, const std::filesystem:
     needs("normal_map_y", !m.normal_map.empty(), "normal_map");
     for (const char* key : {"bump_multiplier", "height_scale", "layers", "refinement"})
         needs(key, !m.height_map.empty(), "height_map");
-    m.normal_flip_y = r.choice("normal_map_y", m.normal_flip_y, {{"+y", false}, {"-y", true}});
+    m.normal_flip_y = r.choice("normal_map_y", m.normal_flip_y, {{"+y", false}, {"-y", true}}, who);
     m.mapping = r.choice("mapping", m.mapping,
                          {{"none", SurfaceMapping::None}, {"normal", SurfaceMapping::Normal},
                           {"bump", SurfaceMapping::Bump}, {"parallax", SurfaceMapping::Parallax},
-                          {"occlusion", SurfaceMapping::Occlusion}, {"relief", SurfaceMapping::Relief}});
+                          {"occlusion", SurfaceMapping::Occlusion}, {"relief", SurfaceMapping::Relief}},
+                         who);
+    auto whole = [&](const char* key, int current, int lo, int hi) {
+        const json* v = r.get(key);
+        if (v == nullptr)
+            return current;
+        if ((!v->is_number_integer() && !v->is_number_unsigned()) || v->get<double>() < lo || v->get<double>() > hi)
+            r.fail(r.field(key) + who, *v, "a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+        return v->get<int>();
+    };
     if (const json* b = r.get("bump_multiplier")) {
-        const double v = r.checked_number(*b, r.field("bump_multiplier") + who, 0.0, HUGE_VAL);
-        if (!(v > 0))
+        const double v = b->is_number() ? b->get<double>() : 0.0;
+        if (!(v > 0) || !std::isfinite(v))
             r.fail(r.field("bump_multiplier") + who, *b, "a finite number > 0");
         m.bump_multiplier = v;
     }
     if (const json* h = r.get("height_scale"))
         m.height_scale = r.checked_number(*h, r.field("height_scale") + who, 0.0, HUGE_VAL);
-    m.layers = r.integer("layers", m.layers, 1, 256);
-    m.refinement = r.integer("refinement", m.refinement, 0, 16);
+    m.layers = whole("layers", m.layers, 1, 256);
+    m.refinement = whole("refinement", m.refinement, 0, 16);
     const char* mapping_field = r.has("mapping") ? "mapping" : "from_mtl";
     const json shown = r.has("mapping") ? *r.get("mapping") : json(mapping_name(m.mapping));
     if (m.mapping == SurfaceMapping::Normal && m.normal_map.empty())
