@@ -626,7 +626,8 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
     try {
         ResolvedJob r = resolve_job(jf, jf.jobs[p.job], options.reference);
         check_memory({r.scene.image.width, r.scene.image.height, r.scene.shading.mode != ShadingMode::Pixel,
-                      output_format(jf.jobs[p.job].output), false, options.reference},
+                      output_format(jf.jobs[p.job].output), false, options.reference,
+                      scene_uses_mapping(r.scene) && r.scene.shading.mode != ShadingMode::Vertex},
                      options.max_memory, jf.file.string() + ": " + jf.jobs[p.job].where);
         w->hash = r.hash;
         w->geometry = r.geometry;
@@ -643,8 +644,6 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
             try {
                 const auto t = Clock::now();
                 auto raster = std::make_shared<Raster>();
-                raster->gbuffer.allocate(r.scene.image.width, r.scene.image.height, false,
-                                         options.max_memory);
                 Geometry geo;
                 {
                     std::lock_guard lock(renderer_mutex);
@@ -653,6 +652,10 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
                         renderer.forget_meshes();
                     geo = renderer.geometry(r.scene);
                 }
+                // Tangent planes where a material maps its surface (geometry gives the mesh
+                // tangents then).
+                raster->gbuffer.allocate(r.scene.image.width, r.scene.image.height, false, options.max_memory,
+                                         !geo.mesh.tangents.empty());
                 rasterize(geo.mesh, geo.to_clip, raster->gbuffer, 0, nullptr, &raster->coverage);
                 raster->view = geo.view;
                 raster->triangles = geo.mesh.triangle_count();

@@ -249,7 +249,8 @@ int run_render(const std::string& scene_file, const std::string& size, const std
     request.max_memory = parse_memory(o.max_memory);
     request.gbuffer_out = gbuffer_out;
     check_memory({scene.image.width, scene.image.height, scene.shading.mode != ShadingMode::Pixel, request.format,
-                  !gbuffer_out.empty(), request.reference},
+                  !gbuffer_out.empty(), request.reference,
+                  scene_uses_mapping(scene) && scene.shading.mode != ShadingMode::Vertex},
                  request.max_memory, size.empty() ? scene_file + ": image" : "--size " + size);
     // The meshes load on a thread of their own while the OpenCL device opens (PoCL's
     // loading of LLVM is most of that). A device error is reported as before; a mesh that

@@ -7,10 +7,10 @@ namespace clshade {
 
 void check_memory(const RenderBuffers& b, size_t limit, const std::string& what)
 {
-    const size_t gbuffer = GBuffer::bytes_for(b.width, b.height, b.barycentrics);
+    const size_t gbuffer = GBuffer::bytes_for(b.width, b.height, b.barycentrics, b.tangents);
     const size_t pixels = GBuffer::bytes_for(b.width, b.height, false) / (9 * 4); // padded rows
     const size_t image = pixels * (b.format == PixelFormat::Float ? 16 : 4);
-    const size_t exr = b.gbuffer_file ? static_cast<size_t>(b.width) * b.height * 10 * 4 : 0;
+    const size_t exr = b.gbuffer_file ? static_cast<size_t>(b.width) * b.height * (b.tangents ? 14 : 10) * 4 : 0;
     const size_t reference = b.reference ? pixels * (16 + 4 * 8 + 1) : 0; // 4 doubles and a flag
     const size_t total = gbuffer + image + exr + reference;
     if (total > limit)

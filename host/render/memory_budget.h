@@ -17,6 +17,7 @@ struct RenderBuffers {
     PixelFormat format = PixelFormat::Rgba8;
     bool gbuffer_file = false;  // --gbuffer-out: the interleaved EXR rows
     bool reference = false;     // --reference: a float copy and the double reference
+    bool tangents = false;      // the G-buffer's tangent planes (surface mapping, per-pixel path)
 };
 
 // Throws InputError when the buffers exceed `limit` bytes: "WHAT: WxH would need N MiB

@@ -581,6 +581,14 @@ bool object_uses_mapping(const Scene& scene, size_t object)
     return mapped;
 }
 
+bool scene_uses_mapping(const Scene& scene)
+{
+    for (size_t k = 0; k < scene.objects.size(); ++k)
+        if (object_uses_mapping(scene, k))
+            return true;
+    return false;
+}
+
 const char* mapping_name(SurfaceMapping mapping)
 {
     switch (mapping) {

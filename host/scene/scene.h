@@ -145,6 +145,8 @@ struct Scene {
 // Whether object `object`'s material, or one of its per-face materials, uses surface
 // mapping (its mesh then needs tangents, host/mesh/tangents.h).
 bool object_uses_mapping(const Scene& scene, size_t object);
+// Whether some object of the scene does.
+bool scene_uses_mapping(const Scene& scene);
 
 // The scene file's name of a mapping technique ("none", "normal", "bump", ...).
 const char* mapping_name(SurfaceMapping mapping);
