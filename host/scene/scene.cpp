@@ -71,9 +71,10 @@ public:
         return v->get<std::string>();
     }
 
+    // `who` follows the field in messages, e.g. ` (material "brick")`.
     template <typename Enum>
     Enum choice(const char* key, Enum fallback,
-                std::initializer_list<std::pair<const char*, Enum>> options)
+                std::initializer_list<std::pair<const char*, Enum>> options, const std::string& who = "")
     {
         const json* v = get(key);
         if (v == nullptr)
@@ -84,7 +85,7 @@ public:
                 return value;
             expected += std::string(" \"") + name + "\"";
         }
-        fail(field(key), *v, expected);
+        fail(field(key) + who, *v, expected);
     }
 
     // A fixed-size array of finite numbers within [min, max].
@@ -270,9 +271,9 @@ void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem
     needs("combine", !m.second_map.empty(), "second_map");
     needs("mask_threshold", m.has_mask(), "mask_map");
     needs("texture_mode", m.has_texture(), "base_map");
-    needs("wrap", m.uses_uvs(), "base_map or mask_map");
-    needs("filter", m.uses_uvs(), "base_map or mask_map");
-    needs("uv", m.uses_uvs(), "base_map or mask_map");
+    needs("wrap", m.uses_uvs(), "base_map or mask_map or a mapping");
+    needs("filter", m.uses_uvs(), "base_map or mask_map or a mapping");
+    needs("uv", m.uses_uvs(), "base_map or mask_map or a mapping");
     m.combine = r.choice("combine", m.combine,
                          {{"multiply", CombineMode::Multiply}, {"add", CombineMode::Add}});
     if (const json* t = r.get("mask_threshold"))
@@ -285,6 +286,64 @@ void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem
     m.uv = r.choice("uv", m.uv,
                     {{"mesh", UvMapping::Mesh}, {"spherical", UvMapping::Spherical},
                      {"planar", UvMapping::Planar}});
+}
+
+// The surface mapping fields of a material (/work/mapping_spec.md): the maps, the
+// technique and its parameters. An MTL material's values (norm, map_bump -bm) are the
+// defaults. Each technique needs its map; parameters need the map they act on.
+void parse_material_mapping(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
+{
+    const std::string who = " (material \"" + m.name + "\")";
+    auto map = [&](const char* key, const std::filesystem::path& current) -> std::filesystem::path {
+        const json* v = r.get(key);
+        if (v == nullptr)
+            return current;
+        if (!v->is_string() || v->get<std::string>().empty())
+            r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
+        std::filesystem::path p = v->get<std::string>();
+        return p.is_absolute() ? p : base_dir / p;
+    };
+    auto needs = [&](const char* key, bool ok, const char* what) {
+        if (r.has(key) && !ok)
+            r.fail(r.field(key) + who, *r.get(key),
+                   std::string(key) + " only together with " + what + " (the material has none)");
+    };
+    m.normal_map = map("normal_map", m.normal_map);
+    m.height_map = map("height_map", m.height_map);
+    needs("normal_map_y", !m.normal_map.empty(), "normal_map");
+    for (const char* key : {"bump_multiplier", "height_scale", "layers", "refinement"})
+        needs(key, !m.height_map.empty(), "height_map");
+    m.normal_flip_y = r.choice("normal_map_y", m.normal_flip_y, {{"+y", false}, {"-y", true}}, who);
+    m.mapping = r.choice("mapping", m.mapping,
+                         {{"none", SurfaceMapping::None}, {"normal", SurfaceMapping::Normal},
+                          {"bump", SurfaceMapping::Bump}, {"parallax", SurfaceMapping::Parallax},
+                          {"occlusion", SurfaceMapping::Occlusion}, {"relief", SurfaceMapping::Relief}},
+                         who);
+    auto whole = [&](const char* key, int current, int lo, int hi) {
+        const json* v = r.get(key);
+        if (v == nullptr)
+            return current;
+        if ((!v->is_number_integer() && !v->is_number_unsigned()) || v->get<double>() < lo || v->get<double>() > hi)
+            r.fail(r.field(key) + who, *v, "a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+        return v->get<int>();
+    };
+    if (const json* b = r.get("bump_multiplier")) {
+        const double v = b->is_number() ? b->get<double>() : 0.0;
+        if (!(v > 0) || !std::isfinite(v))
+            r.fail(r.field("bump_multiplier") + who, *b, "a finite number > 0");
+        m.bump_multiplier = v;
+    }
+    if (const json* h = r.get("height_scale"))
+        m.height_scale = r.checked_number(*h, r.field("height_scale") + who, 0.0, HUGE_VAL);
+    m.layers = whole("layers", m.layers, 1, 256);
+    m.refinement = whole("refinement", m.refinement, 0, 16);
+    const char* mapping_field = r.has("mapping") ? "mapping" : "from_mtl";
+    const json shown = r.has("mapping") ? *r.get("mapping") : json(mapping_name(m.mapping));
+    if (m.mapping == SurfaceMapping::Normal && m.normal_map.empty())
+        r.fail(r.field(mapping_field) + who, shown, "a normal_map too (mapping \"normal\" samples it)");
+    if (m.uses_mapping() && m.mapping != SurfaceMapping::Normal && m.height_map.empty())
+        r.fail(r.field(mapping_field) + who, shown,
+               std::string("a height_map too (mapping \"") + mapping_name(m.mapping) + "\" samples it)");
 }
 
 Material parse_material(const json& v, const std::string& path, const std::filesystem::path& file,
@@ -314,6 +373,7 @@ Material parse_material(const json& v, const std::string& path, const std::files
     m.kd = r.vector<4>("Kd", m.kd);
     m.ks = r.vector<4>("Ks", m.ks);
     m.shininess = r.number("shininess", m.shininess, 0.0, 1e6);
+    parse_material_mapping(r, m, base_dir); // first: a mapping samples with wrap and filter too
     parse_material_textures(r, m, base_dir);
     r.finish();
     return m;
@@ -511,6 +571,36 @@ private:
 };
 
 } // namespace
+
+bool object_uses_mapping(const Scene& scene, size_t object)
+{
+    const Object& o = scene.objects[object];
+    bool mapped = scene.materials[o.material].uses_mapping();
+    for (const auto& [name, index] : o.face_materials)
+        mapped = mapped || scene.materials[index].uses_mapping();
+    return mapped;
+}
+
+bool scene_uses_mapping(const Scene& scene)
+{
+    for (size_t k = 0; k < scene.objects.size(); ++k)
+        if (object_uses_mapping(scene, k))
+            return true;
+    return false;
+}
+
+const char* mapping_name(SurfaceMapping mapping)
+{
+    switch (mapping) {
+    case SurfaceMapping::None: return "none";
+    case SurfaceMapping::Normal: return "normal";
+    case SurfaceMapping::Bump: return "bump";
+    case SurfaceMapping::Parallax: return "parallax";
+    case SurfaceMapping::Occlusion: return "occlusion";
+    case SurfaceMapping::Relief: return "relief";
+    }
+    return "none";
+}
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& where)
 {
