@@ -241,6 +241,26 @@ TEST(MappingCli, PerVertexModeIgnoresTheMapping)
     EXPECT_NE(c["variant"].get<std::string>().find("-DCLS_MAP_RELIEF"), std::string::npos);
 }
 
+TEST(MappingCli, WorldSpaceShadingAgreesWithViewSpace)
+{
+    // The tangents follow the objects into either shading space (the model matrix, or the
+    // model-view matrix): both spaces give the same image to float rounding.
+    const fs::path dir = make_dir();
+    json scene = scene_with({{"base_map", "base.png"}, {"height_map", "height.png"}, {"normal_map", "normal.png"},
+                             {"mapping", "parallax"}, {"height_scale", 0.1}});
+    render_stats(dir, scene, "view.exr");
+    scene["shading"] = {{"space", "world"}};
+    render_stats(dir, scene, "world.exr");
+    const Image a = read_image_float(dir / "view.exr"), b = read_image_float(dir / "world.exr");
+    ASSERT_EQ(a.r.size(), b.r.size());
+    double worst = 0;
+    for (size_t i = 0; i < a.r.size(); ++i)
+        worst = std::max({worst, double(std::fabs(a.r[i] - b.r[i])), double(std::fabs(a.g[i] - b.g[i])),
+                          double(std::fabs(a.b[i] - b.b[i]))});
+    std::printf("view against world space, parallax with a normal map: max %.3g\n", worst);
+    EXPECT_LT(worst, 1e-4); // measured: 1.4e-6
+}
+
 TEST(MappingCli, BadInputNamesTheFileMaterialFieldAndExpectation)
 {
     const fs::path dir = make_dir();
