@@ -197,111 +197,139 @@ CLS_INLINE void cls_map_relief(__global const CLS_TEXEL_T* texels, const ClsLane
 }
 #endif
 
-/* Maps every lane's surface: *n becomes N' (unchanged for unmapped lanes), *u and *v
- * become uv'. p: position, t and tw: the interpolated tangent and handedness. */
-CLS_INLINE void cls_map_surface(__global const ClsMaterialMapping* mappings, __global const CLS_TEXEL_T* texels,
-                                CLS_GLOBAL const float* eye, CLS_UINTV ids, CLS_MASK covered, ClsVec3 p, ClsVec3 t,
-                                CLS_REAL tw, ClsVec3* n, CLS_REAL* u, CLS_REAL* v)
+/* The per-pixel frame of every lane and the view direction in it; `ok` marks the lanes
+ * where it is not degenerate. */
+typedef struct {
+    ClsVec3 N, T, B;
+    CLS_REAL vx, vy, vz; /* V_ts */
+    CLS_MASK ok;
+} ClsMapFrame;
+
+CLS_INLINE ClsMapFrame cls_map_frame(CLS_GLOBAL const float* eye, ClsVec3 p, ClsVec3 n, ClsVec3 t, CLS_REAL tw)
 {
-    ClsLaneMapping l;
-    cls_gather_mapping(mappings, ids, covered, &l);
     const CLS_REAL zero = (CLS_REAL)(0), one = (CLS_REAL)(1);
-    CLS_MASK mapped = l.technique != zero;
-    if (!cls_any(mapped))
-        return;
-    /* The frame. */
+    ClsMapFrame f;
     CLS_REAL n2, t2, v2;
-    const ClsVec3 N = cls_map_normalize(*n, &n2);
-    const CLS_REAL nt = cls_dot(N, t);
-    const ClsVec3 T = cls_map_normalize((ClsVec3){t.x - N.x * nt, t.y - N.y * nt, t.z - N.z * nt}, &t2);
+    f.N = cls_map_normalize(n, &n2);
+    const CLS_REAL nt = cls_dot(f.N, t);
+    f.T = cls_map_normalize((ClsVec3){t.x - f.N.x * nt, t.y - f.N.y * nt, t.z - f.N.z * nt}, &t2);
     const CLS_REAL w = select(one, -one, tw < zero);
-    const ClsVec3 B = {w * (N.y * T.z - N.z * T.y), w * (N.z * T.x - N.x * T.z), w * (N.x * T.y - N.y * T.x)};
-    mapped = mapped & (n2 > zero) & (t2 > zero) & cls_isfinite(n2) & cls_isfinite(t2);
+    const ClsVec3 N = f.N, T = f.T;
+    f.B = (ClsVec3){w * (N.y * T.z - N.z * T.y), w * (N.z * T.x - N.x * T.z), w * (N.x * T.y - N.y * T.x)};
     const ClsVec3 V = cls_map_normalize(
         (ClsVec3){(CLS_SCALAR)eye[0] - p.x, (CLS_SCALAR)eye[1] - p.y, (CLS_SCALAR)eye[2] - p.z}, &v2);
-    mapped = mapped & (v2 > zero) & cls_isfinite(v2);
-    const CLS_REAL vx = cls_dot(V, T), vy = cls_dot(V, B), vz = cls_dot(V, N);
-    CLS_REAL mu = *u, mv = *v;
-    ClsVec3 np = *n;
-    CLS_MASK perturbed = (CLS_MASK)(0);
+    f.vx = cls_dot(V, f.T), f.vy = cls_dot(V, f.B), f.vz = cls_dot(V, f.N);
+    f.ok = (n2 > zero) & (t2 > zero) & (v2 > zero) & cls_isfinite(n2) & cls_isfinite(t2) & cls_isfinite(v2);
+    return f;
+}
 
+/* uv' of the height techniques (lanes `mapped` with parallax, occlusion or relief; the
+ * others keep uv). */
+CLS_INLINE void cls_map_shift(__global const CLS_TEXEL_T* texels, const ClsLaneMapping* l, const ClsMapFrame* f,
+                              CLS_MASK mapped, CLS_REAL* u, CLS_REAL* v)
+{
 #if defined(CLS_MAP_OCCLUSION) || defined(CLS_MAP_RELIEF)
     /* The ray through the height field and the layers of the search. */
-    const CLS_REAL scale = l.height_scale / fmax(vz, (CLS_REAL)((CLS_SCALAR)1e-3));
-    const CLS_REAL pu = vx * scale, pv = vy * scale;
-    const CLS_REAL quarter = ceil(l.layers * (CLS_SCALAR)0.25);
-    const CLS_REAL layers = fmax(one, round(l.layers + (quarter - l.layers) * fabs(vz)));
+    const CLS_REAL one = (CLS_REAL)(1);
+    const CLS_REAL scale = l->height_scale / fmax(f->vz, (CLS_REAL)((CLS_SCALAR)1e-3));
+    const CLS_REAL pu = f->vx * scale, pv = f->vy * scale;
+    const CLS_REAL quarter = ceil(l->layers * (CLS_SCALAR)0.25);
+    const CLS_REAL layers = fmax(one, round(l->layers + (quarter - l->layers) * fabs(f->vz)));
 #endif
 #ifdef CLS_MAP_PARALLAX
     {
-        const CLS_MASK on = mapped & (l.technique == (CLS_REAL)(CLS_MAPPING_PARALLAX));
+        const CLS_MASK on = mapped & (l->technique == (CLS_REAL)(CLS_MAPPING_PARALLAX));
         if (cls_any(on)) {
-            const CLS_REAL k = l.height_scale * (cls_map_height(texels, &l, mu, mv) - (CLS_SCALAR)0.5);
-            mu = select(mu, mu + k * vx, on);
-            mv = select(mv, mv + k * vy, on);
+            const CLS_REAL k = l->height_scale * (cls_map_height(texels, l, *u, *v) - (CLS_SCALAR)0.5);
+            *u = select(*u, *u + k * f->vx, on);
+            *v = select(*v, *v + k * f->vy, on);
         }
     }
 #endif
 #ifdef CLS_MAP_OCCLUSION
     {
-        const CLS_MASK on = mapped & (l.technique == (CLS_REAL)(CLS_MAPPING_OCCLUSION));
+        const CLS_MASK on = mapped & (l->technique == (CLS_REAL)(CLS_MAPPING_OCCLUSION));
         if (cls_any(on))
-            cls_map_occlusion(texels, &l, on, layers, pu, pv, &mu, &mv);
+            cls_map_occlusion(texels, l, on, layers, pu, pv, u, v);
     }
 #endif
 #ifdef CLS_MAP_RELIEF
     {
-        const CLS_MASK on = mapped & (l.technique == (CLS_REAL)(CLS_MAPPING_RELIEF));
+        const CLS_MASK on = mapped & (l->technique == (CLS_REAL)(CLS_MAPPING_RELIEF));
         if (cls_any(on))
-            cls_map_relief(texels, &l, on, layers, pu, pv, &mu, &mv);
+            cls_map_relief(texels, l, on, layers, pu, pv, u, v);
     }
 #endif
+}
+
+/* *n = normalize(x T + y B + z N) on the lanes `on`, N where that has zero length. */
+CLS_INLINE void cls_map_set_normal(const ClsMapFrame* f, CLS_MASK on, CLS_REAL x, CLS_REAL y, CLS_REAL z, ClsVec3* n)
+{
+    const CLS_REAL zero = (CLS_REAL)(0);
+    CLS_REAL len2;
+    const ClsVec3 m = cls_map_normalize(cls_map_to_view(x, y, z, f->T, f->B, f->N), &len2);
+    const CLS_MASK ok = (len2 > zero) & cls_isfinite(len2);
+    n->x = select(n->x, select(f->N.x, m.x, ok), on);
+    n->y = select(n->y, select(f->N.y, m.y, ok), on);
+    n->z = select(n->z, select(f->N.z, m.z, ok), on);
+}
+
+/* N' of every mapped lane at uv' (u, v): from the normal map (mapping "normal", or a
+ * height technique with a normal map), from the height's gradient (bump), else N. */
+CLS_INLINE void cls_map_perturb(__global const CLS_TEXEL_T* texels, const ClsLaneMapping* l, const ClsMapFrame* f,
+                                CLS_MASK mapped, CLS_REAL u, CLS_REAL v, ClsVec3* n)
+{
+    const CLS_REAL zero = (CLS_REAL)(0), one = (CLS_REAL)(1);
+    CLS_MASK perturbed = (CLS_MASK)(0);
 #ifdef CLS_MAP_NORMAL
     {
-        /* The normal map at uv': mapping "normal", or a height technique with a normal map. */
-        const CLS_MASK on = mapped & ((l.technique == (CLS_REAL)(CLS_MAPPING_NORMAL)) |
-                                      ((l.technique >= (CLS_REAL)(CLS_MAPPING_PARALLAX)) & (l.has_normal_map > zero)));
+        const CLS_MASK on = mapped & ((l->technique == (CLS_REAL)(CLS_MAPPING_NORMAL)) |
+                                      ((l->technique >= (CLS_REAL)(CLS_MAPPING_PARALLAX)) & (l->has_normal_map > zero)));
         if (cls_any(on)) {
-            const ClsColour c = cls_sample_mixed(texels, l.normal, mu, mv);
+            const ClsColour c = cls_sample_mixed(texels, l->normal, u, v);
             const CLS_REAL sx = c.r * (CLS_SCALAR)2 - one, sz = c.b * (CLS_SCALAR)2 - one;
-            const CLS_REAL sy = select(c.g * (CLS_SCALAR)2 - one, one - c.g * (CLS_SCALAR)2, l.flip_y > zero);
-            CLS_REAL len2;
-            const ClsVec3 m = cls_map_normalize(cls_map_to_view(sx, sy, sz, T, B, N), &len2);
-            const CLS_MASK ok = (len2 > zero) & cls_isfinite(len2);
-            np.x = select(np.x, select(N.x, m.x, ok), on);
-            np.y = select(np.y, select(N.y, m.y, ok), on);
-            np.z = select(np.z, select(N.z, m.z, ok), on);
+            const CLS_REAL sy = select(c.g * (CLS_SCALAR)2 - one, one - c.g * (CLS_SCALAR)2, l->flip_y > zero);
+            cls_map_set_normal(f, on, sx, sy, sz, n);
             perturbed = perturbed | on;
         }
     }
 #endif
 #ifdef CLS_MAP_BUMP
     {
-        /* Central differences one texel apart. */
-        const CLS_MASK on = mapped & (l.technique == (CLS_REAL)(CLS_MAPPING_BUMP));
+        /* Blinn: central differences one texel apart. */
+        const CLS_MASK on = mapped & (l->technique == (CLS_REAL)(CLS_MAPPING_BUMP));
         if (cls_any(on)) {
-            const CLS_REAL du = one / l.height_width, dv = one / l.height_height;
-            const CLS_REAL hu = (cls_map_height(texels, &l, mu + du, mv) - cls_map_height(texels, &l, mu - du, mv)) /
-                                (du * (CLS_SCALAR)2);
-            const CLS_REAL hv = (cls_map_height(texels, &l, mu, mv + dv) - cls_map_height(texels, &l, mu, mv - dv)) /
-                                (dv * (CLS_SCALAR)2);
-            CLS_REAL len2;
-            const ClsVec3 m =
-                cls_map_normalize(cls_map_to_view(-l.bump_multiplier * hu, -l.bump_multiplier * hv, one, T, B, N), &len2);
-            const CLS_MASK ok = (len2 > zero) & cls_isfinite(len2);
-            np.x = select(np.x, select(N.x, m.x, ok), on);
-            np.y = select(np.y, select(N.y, m.y, ok), on);
-            np.z = select(np.z, select(N.z, m.z, ok), on);
+            const CLS_REAL du = one / l->height_width, dv = one / l->height_height;
+            const CLS_REAL hu =
+                (cls_map_height(texels, l, u + du, v) - cls_map_height(texels, l, u - du, v)) / (du * (CLS_SCALAR)2);
+            const CLS_REAL hv =
+                (cls_map_height(texels, l, u, v + dv) - cls_map_height(texels, l, u, v - dv)) / (dv * (CLS_SCALAR)2);
+            cls_map_set_normal(f, on, -l->bump_multiplier * hu, -l->bump_multiplier * hv, one, n);
             perturbed = perturbed | on;
         }
     }
 #endif
     /* Height techniques without a normal map: the unperturbed normal N. */
     const CLS_MASK plain = mapped & ~perturbed;
-    np.x = select(np.x, N.x, plain), np.y = select(np.y, N.y, plain), np.z = select(np.z, N.z, plain);
-    *n = np;
-    *u = mu;
-    *v = mv;
+    n->x = select(n->x, f->N.x, plain), n->y = select(n->y, f->N.y, plain), n->z = select(n->z, f->N.z, plain);
+}
+
+/* Maps every lane's surface: *n becomes N' (unchanged for unmapped lanes), *u and *v
+ * become uv'. p: position, t and tw: the interpolated tangent and handedness, eye: the
+ * eye's position in the shading space. */
+CLS_INLINE void cls_map_surface(__global const ClsMaterialMapping* mappings, __global const CLS_TEXEL_T* texels,
+                                CLS_GLOBAL const float* eye, CLS_UINTV ids, CLS_MASK covered, ClsVec3 p, ClsVec3 t,
+                                CLS_REAL tw, ClsVec3* n, CLS_REAL* u, CLS_REAL* v)
+{
+    ClsLaneMapping l;
+    cls_gather_mapping(mappings, ids, covered, &l);
+    CLS_MASK mapped = l.technique != (CLS_REAL)(0);
+    if (!cls_any(mapped))
+        return;
+    const ClsMapFrame f = cls_map_frame(eye, p, *n, t, tw);
+    mapped = mapped & f.ok;
+    cls_map_shift(texels, &l, &f, mapped, u, v);
+    cls_map_perturb(texels, &l, &f, mapped, *u, *v, n);
 }
 
 #undef CLS_MAP_VECTOR
