@@ -204,6 +204,46 @@ TEST(MappingCli, GbufferExrCarriesTheTangentsAndShadeReproducesTheRender)
     EXPECT_FALSE(fs::exists(dir / "d.png"));
 }
 
+TEST(MappingCli, MirroredUvsGiveNegativeHandednessInTheGbuffer)
+{
+    // A strip x in [-1, 1] with u = |x| (the left half mirrored), seen head-on: the
+    // G-buffer's tangent is dP/du = (-1, 0, 0) with T.W = -1 left of the mirror line and
+    // (1, 0, 0) with T.W = +1 right of it (the camera's view matrix is a translation).
+    const fs::path dir = make_dir();
+    test::write_file(dir / "mirror.obj", "v -1 -1 0\nv 0 -1 0\nv 1 -1 0\nv -1 1 0\nv 0 1 0\nv 1 1 0\n"
+                                         "vt 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 1 1\nvn 0 0 1\n"
+                                         "f 1/1/1 2/2/1 5/5/1\nf 1/1/1 5/5/1 4/4/1\n"
+                                         "f 2/2/1 3/3/1 6/6/1\nf 2/2/1 6/6/1 5/5/1\n");
+    json scene = scene_with({{"normal_map", "normal.png"}, {"mapping", "normal"}}, "mirror.obj");
+    scene["objects"] = json::array({scene["objects"][0]});
+    scene["objects"][0].erase("transform");
+    render_stats(dir, scene, "m.png", "--gbuffer-out " + (dir / "gb.exr").string());
+    auto in = OIIO::ImageInput::open((dir / "gb.exr").string());
+    ASSERT_TRUE(in);
+    const OIIO::ImageSpec spec = in->spec();
+    std::vector<float> pixels(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
+    ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
+    const auto channel = [&](const char* name) {
+        return static_cast<int>(std::find(spec.channelnames.begin(), spec.channelnames.end(), name) -
+                                spec.channelnames.begin());
+    };
+    const int a = channel("A"), tx = channel("T.X"), tw = channel("T.W");
+    ASSERT_LT(tw, spec.nchannels);
+    size_t left = 0, right = 0;
+    const int y = spec.height / 2;
+    for (int x = 0; x < spec.width; ++x) {
+        const float* p = &pixels[(static_cast<size_t>(y) * spec.width + x) * spec.nchannels];
+        if (p[a] < 0.5f || std::abs(x + 0.5 - spec.width / 2.0) < 1.5)
+            continue; // uncovered, or at the mirror line
+        const bool is_left = x + 0.5 < spec.width / 2.0;
+        EXPECT_EQ(p[tw], is_left ? -1.0f : 1.0f) << x;
+        EXPECT_NEAR(p[tx], is_left ? -1.0f : 1.0f, 1e-6) << x;
+        (is_left ? left : right) += 1;
+    }
+    EXPECT_GT(left, 10u);
+    EXPECT_GT(right, 10u);
+}
+
 TEST(MappingCli, SceneWithoutMappingRendersTheSameBytesAndKernel)
 {
     // Maps named but "mapping": "none": the unmapped render, byte for byte, and the same
