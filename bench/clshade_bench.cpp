@@ -31,8 +31,11 @@
 #include "host/common/errors.h"
 #include "host/raster/rasterizer.h"
 #include "host/render/renderer.h"
+#include "host/reference/reference.h"
 #include "host/scene/scene.h"
 #include "host/shade/pixel_shader.h"
+#include "host/testing/mapping_assets.h"
+#include "host/texture/texture.h"
 
 namespace clshade::bench {
 namespace {
@@ -103,6 +106,9 @@ struct KernelCase {
     // builds the index from the material plane (a G-buffer read from a file).
     bool given_index = true;
     size_t error_step = 7; // compare every k-th covered pixel with the reference
+    // The error over every covered pixel against the full reference (reference_shade_pixels,
+    // which evaluates surface mapping too) instead of every error_step-th.
+    bool full_reference = false;
     std::string note;
 };
 
@@ -173,7 +179,13 @@ public:
                              (7 * 4 + (c.format == PixelFormat::Float ? 16 : 4));
         r.mpix_s = r.pixels / (r.time.median * 1e3);
         r.gb_s = bytes / (r.time.median * 1e6);
-        if (c.error_step > 0) {
+        if (c.full_reference) {
+            Image f;
+            f.format = PixelFormat::Float;
+            shader_.shade(*c.g, c.inputs, f, nullptr, options);
+            const ErrorReport e = compare_to_reference(f, reference_shade_pixels(*c.g, c.inputs), *c.g);
+            r.max_abs = e.max_abs, r.rmse = e.rmse;
+        } else if (c.error_step > 0) {
             Image f;
             f.format = PixelFormat::Float;
             shader_.shade(*c.g, c.inputs, f, nullptr, options);
@@ -673,6 +685,80 @@ void texture_cases(Bench& b, int runs)
     }
 }
 
+// ---- mapping: the surface-mapping techniques on one brick wall ----------------------------
+
+// A brick-mapped grid (host/testing/mapping_assets.h, 6 x 6 units, 6 x 6 brick tiles) seen at
+// a grazing angle so that parallax matters, filling most of the 1080p frame (the scene of
+// README's mapping picture, tools/make_mapping_assets.cpp), one point light; the
+// material's maps are generated and bound in memory (no files but the grid's OBJ).
+// `fields`: the technique's material fields.
+Scene mapping_scene(const std::filesystem::path& grid, const nlohmann::json& fields)
+{
+    nlohmann::json material = {{"name", "wall"},         {"Ke", {0, 0, 0, 1}},       {"Ka", {1, 1, 1, 0}},
+                               {"Kd", {0.8, 0.8, 0.8, 0}}, {"Ks", {0.4, 0.4, 0.4, 0}}, {"shininess", 24},
+                               {"base_map", "bricks_colour.png"}};
+    material.update(fields);
+    const nlohmann::json doc = {
+        {"image", {{"width", 1920}, {"height", 1080}, {"background", {0, 0, 0, 1}}}},
+        {"camera", {{"eye", {0, -2.4, 0.8}}, {"target", {0, -0.6, 0}}, {"up", {0, 0, 1}}, {"fovy_deg", 50}}},
+        {"lights", {{{"position", {1.0, -1.6, 1.0, 1}}, {"space", "world"}, {"ambient", {0.15, 0.15, 0.15, 0}},
+                     {"diffuse", {1, 0.95, 0.9, 0}}, {"specular", {0.7, 0.7, 0.7, 0}}, {"attenuation", {1, 0, 0}}}}},
+        {"materials", {material}},
+        {"objects", {{{"mesh", grid.string()}, {"material", "wall"}, {"transform", {{"scale", {3, 3, 1}}}}}}}};
+    return parse_scene(doc, "bench:mapping.json", grid.parent_path());
+}
+
+void mapping_cases(Bench& b)
+{
+    const std::filesystem::path dir = make_temp_dir("clshade-bench-mapping");
+    const std::filesystem::path grid = dir / "grid.obj";
+    std::ofstream(grid) << grid_obj_text(32, 6, false);
+    const FloatImage height = brick_height_image(256);
+    const std::vector<std::pair<std::filesystem::path, TextureImage>> images = {
+        {dir / "bricks_colour.png", to_texture(brick_colour_image(256), true)},
+        {dir / "bricks_normal.png", to_texture(normal_map_from_height(height, 0.02), true)},
+        {dir / "bricks_height.png", to_texture(height, true)}};
+    const nlohmann::json normal = {{"normal_map", "bricks_normal.png"}, {"mapping", "normal"}};
+    const nlohmann::json heights = {{"height_map", "bricks_height.png"}, {"height_scale", 0.05}};
+    auto with = [&](nlohmann::json j, const char* mapping) {
+        j["mapping"] = mapping;
+        return j;
+    };
+    nlohmann::json bump = with(heights, "bump"), occlusion = with(heights, "occlusion"),
+                   relief = with(heights, "relief");
+    bump["bump_multiplier"] = 0.02;
+    occlusion["layers"] = 32;
+    relief["layers"] = 32, relief["refinement"] = 5;
+    const std::vector<std::pair<std::string, nlohmann::json>> techniques = {
+        {"textured (base map only)", nlohmann::json::object()},
+        {"normal", normal},
+        {"bump", bump},
+        {"parallax", with(heights, "parallax")},
+        {"occlusion 32 layers", occlusion},
+        {"relief 32 layers, 5 refinements", relief}};
+    Renderer renderer;
+    double textured_ms = NAN, textured_cpu = NAN;
+    for (const auto& [name, fields] : techniques) {
+        const Scene scene = mapping_scene(grid, fields);
+        const Geometry geo = renderer.geometry(scene);
+        GBuffer g;
+        g.allocate(1920, 1080, false, size_t(1) << 32, !geo.mesh.tangents.empty());
+        rasterize(geo.mesh, geo.to_clip, g);
+        ShadingInputs in = make_shading_inputs(scene, geo.view);
+        in.textures = bind_scene_textures(scene, images);
+        KernelCase c("mapping", "bricks " + name, &g, in);
+        c.full_reference = true;
+        Row& r = b.kernel(c);
+        r.note = "CPU " + fmt(r.cpu_ms, "%.0f") + " ms";
+        if (std::isnan(textured_ms)) // the first row is the yardstick
+            textured_ms = r.time.median, textured_cpu = r.cpu_ms;
+        else
+            r.note += "; x" + fmt(r.time.median / textured_ms, "%.2f") + " the textured kernel, CPU x" +
+                      fmt(r.cpu_ms / textured_cpu, "%.2f");
+    }
+    std::filesystem::remove_all(dir);
+}
+
 // ---- child processes: cold starts and peak memory -----------------------------------------
 
 // The bunny of the shared meshes (beside the repository, as bench/glref/scenes names it).
@@ -1021,6 +1107,8 @@ int run(int argc, char** argv)
         texture_cases(b, runs);
     if (b.wanted("vertex"))
         vertex_cases(b, runs, quick);
+    if (b.wanted("mapping"))
+        mapping_cases(b);
     const std::string self = std::filesystem::canonical("/proc/self/exe").string();
     if (b.wanted("cold") || b.wanted("memory"))
         process_cases(b, self);

@@ -5,7 +5,8 @@
 #   clshade_engine  opencl, shade, render, batch: the kernels and the pipeline around them
 #   clshade         cli: the executable
 #
-# and clshade_testing (the stress generator, image comparison, test shapes), which only
+# and clshade_testing (the stress generator, image comparison, test shapes, mapping assets;
+# clshade_testing_images writes images with OpenImageIO), which only
 # the tests, benchmarks, tools and fuzzers link. The model layer compiles against a folder
 # of guard headers that shadows <CL/...>, and every engine header refuses the model
 # layer, so an OpenCL include there fails the build (the LayerGuard tests prove it).
@@ -85,9 +86,15 @@ target_link_libraries(clshade_engine
 
 add_library(clshade_testing STATIC
   testing/image_compare.cpp
+  testing/mapping_assets.cpp
   testing/shapes.cpp
   testing/stress.cpp)
 target_link_libraries(clshade_testing PUBLIC clshade_engine PRIVATE clshade_warnings)
+
+# Writing the generated images as files (tests, tools): links OpenImageIO directly.
+add_library(clshade_testing_images STATIC testing/image_files.cpp)
+target_link_libraries(clshade_testing_images
+  PUBLIC clshade_testing PRIVATE OpenImageIO::OpenImageIO clshade_warnings)
 
 add_executable(clshade cli/main.cpp)
 target_link_libraries(clshade PRIVATE clshade_engine CLI11::CLI11 clshade_warnings)

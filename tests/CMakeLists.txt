@@ -10,7 +10,7 @@ include(GoogleTest)
 add_library(clshade_test_support STATIC test_support.cpp mapping_assets.cpp)
 # The tests write and read their own image files with OpenImageIO (the clshade libraries
 # reach it through its module only).
-target_link_libraries(clshade_test_support PUBLIC clshade_testing GTest::gtest OpenImageIO::OpenImageIO clshade_warnings)
+target_link_libraries(clshade_test_support PUBLIC clshade_testing clshade_testing_images GTest::gtest OpenImageIO::OpenImageIO clshade_warnings)
 target_compile_definitions(clshade_test_support PUBLIC
   CLSHADE_BINARY="$<TARGET_FILE:clshade>"
   CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
