@@ -26,6 +26,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "host/testing/image_compare.h"
 #include "tests/mapping_assets.h"
 #include "tests/test_support.h"
@@ -515,6 +517,44 @@ TEST(MappingAgreement, RepositoryCubeMtlMatchesLlvmpipe)
     const ImageAgreement a = compare_rgba8_files(gl_png, clshade_png, 0xFF140D0Du, 2);
     std::cout << "[agreement cube_mtl] " << a.summary() << "\n";
     expect_agreement(a, kMinWithinNormalBumpParallax, 20000);
+}
+
+// The repository's mapped OBJ + MTL example (meshes/bricks_mtl.json, written by
+// tools/make_mapping_assets mtl) as the README shows it: the MTL's materials as they are,
+// norm (normal) on the left half, map_bump -bm 0.02 (bump) on the right. The maps must
+// matter: the same scene with both materials' mapping set to none by from_mtl entries
+// differs on the bricks' bevels.
+TEST(MappingAgreement, RepositoryBricksMtlMatchesLlvmpipe)
+{
+    ASSERT_FALSE(glref_binary().empty());
+    const auto dir = temp_dir();
+    const auto meshes = source_dir() / "meshes";
+    const auto scene = meshes / "bricks_mtl.json";
+    const auto gl_png = dir / "bricks.gl.png", clshade_png = dir / "bricks.clshade.png";
+    std::string out;
+    ASSERT_EQ(run_command(glref_binary() + " " + scene.string() + " -o " + gl_png.string(), &out), 0) << out;
+    ASSERT_EQ(run_command(std::string(clshade_binary()) + " render " + scene.string() + " -o " + clshade_png.string(), &out),
+              0)
+        << out;
+    constexpr uint32_t kBackground = 0xFF140D0Du; // (0.05, 0.05, 0.08, 1) as RGBA8
+    const ImageAgreement a = compare_rgba8_files(gl_png, clshade_png, kBackground, 2);
+    std::cout << "[agreement bricks_mtl] " << a.summary() << "\n";
+    expect_agreement(a, kMinWithinNormalBumpParallax, 50000);
+
+    std::ifstream in(scene);
+    nlohmann::json doc = nlohmann::json::parse(in);
+    const std::string mtl = (meshes / "bricks_mtl.mtl").string();
+    doc["materials"] = {{{"from_mtl", mtl}, {"name", "bricks_norm"}, {"mapping", "none"}},
+                        {{"from_mtl", mtl}, {"name", "bricks_bump"}, {"mapping", "none"}}};
+    doc["objects"][0]["mesh"] = (meshes / "bricks_mtl.obj").string();
+    const auto flat = write_file(dir / "flat.json", doc.dump());
+    const auto flat_png = dir / "flat.clshade.png";
+    ASSERT_EQ(run_command(std::string(clshade_binary()) + " render " + flat.string() + " -o " + flat_png.string(), &out), 0)
+        << out;
+    const ImageAgreement f = compare_rgba8_files(clshade_png, flat_png, kBackground, 1);
+    std::cout << "[bricks_mtl mapped vs mapping none] " << f.summary() << "\n";
+    EXPECT_EQ(f.coverage_mismatch, 0u);
+    EXPECT_LT(f.fraction_within(), 0.9) << "the MTL's norm and map_bump should change the bricks";
 }
 
 // The OBJ + MTL pair: per-face materials, norm (normal), map_bump -bm (bump), map_d (an

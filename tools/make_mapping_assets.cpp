@@ -8,8 +8,8 @@
 // grid.obj, and textured.json, normal.json, parallax.json, relief.json: one brick wall at a
 // grazing angle, 480 x 360, the same light, with the named technique (parallax and relief
 // with the normal map too, at the shifted uv).
-// mtl: bricks_mtl.obj (a 16 x 16 grid whose left half uses material "bricks_norm", the right
-// half "bricks_bump"), bricks_mtl.mtl (map_Kd and norm; map_Kd and map_bump -bm 0.02) and
+// mtl: bricks_mtl.obj (an 8 x 8 grid over [-1, 1]^2, 2 x 2 brick tiles, whose left half uses
+// material "bricks_norm", the right half "bricks_bump"), bricks_mtl.mtl (map_Kd and norm; map_Kd and map_bump -bm 0.02) and
 // the three maps bricks_mtl_{colour,normal,height}.png, 256 x 256.
 #include <cstdio>
 #include <filesystem>
@@ -82,7 +82,7 @@ void write_mtl(const fs::path& dir)
                                        "map_Kd bricks_mtl_colour.png\nnorm bricks_mtl_normal.png\n\n"
                                        "newmtl bricks_bump\nKa 0.3 0.3 0.3\nKd 0.9 0.9 0.9\nKs 0.35 0.35 0.35\nNs 24\n"
                                        "map_Kd bricks_mtl_colour.png\nmap_bump -bm 0.02 bricks_mtl_height.png\n");
-    write_text(dir / "bricks_mtl.obj", grid_obj_text(16, 2, false, "mtllib bricks_mtl.mtl\n", "usemtl bricks_norm\n",
+    write_text(dir / "bricks_mtl.obj", grid_obj_text(8, 2, false, "mtllib bricks_mtl.mtl\n", "usemtl bricks_norm\n",
                                                      "usemtl bricks_bump\n"));
 }
 
