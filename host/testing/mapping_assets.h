@@ -1,6 +1,6 @@
-// Assets of the surface-mapping tests, benchmarks and tools, made in code: a brick height map and the normal map
-// computed from it, simple maps with hand-computable effects, grid meshes with plain and
-// mirrored uvs, and an OBJ + MTL pair with two materials and a map_d mask.
+// Assets of the surface-mapping tests, benchmarks and tools, made in code: a brick height
+// map and the normal map computed from it, a brick colour texture, simple maps with
+// hand-computable effects, an opacity mask, and grid meshes with plain and mirrored uvs.
 #pragma once
 
 #include <string>
