@@ -1,5 +1,5 @@
 /* Surface mapping per pixel: normal, bump, parallax, parallax occlusion and relief mapping,
- * as /work/mapping_spec.md (README, "Surface mapping") fixes them.
+ * as kernels/surface_mapping.md (README, "Surface mapping") fixes them.
  *
  * The record ClsMaterialMapping crosses the host/device boundary (one per material,
  * host/texture/texture.cpp fills it). The lane code below is the shading kernel's

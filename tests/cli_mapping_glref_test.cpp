@@ -1,4 +1,4 @@
-// Surface mapping (normal, bump, parallax, occlusion, relief; /work/mapping_spec.md) in
+// Surface mapping (normal, bump, parallax, occlusion, relief; kernels/surface_mapping.md) in
 // clshade against the independent OpenGL oracle bench/glref, which implements the same
 // specification with the classic GLSL shaders and its own tangent frame (vertex attribute,
 // TBN in the shaders), on assets made here (tests/mapping_assets.h): a brick height map,

@@ -1,4 +1,4 @@
-// The surface mapping fields of a material (README, "Scene file"; mapping_spec.md): their
+// The surface mapping fields of a material (README, "Scene file"; kernels/surface_mapping.md): their
 // defaults, the MTL statements that set them, and the errors for bad values, each naming
 // the file, the material, the field, the value and what was expected.
 #include <gtest/gtest.h>
@@ -111,7 +111,7 @@ TEST(MappingScene, MtlNormAndBumpChooseTheDefaultTechnique)
     EXPECT_EQ(lib.materials[0].mapping, SurfaceMapping::Normal);
     EXPECT_EQ(lib.materials[1].mapping, SurfaceMapping::Bump);
     EXPECT_EQ(lib.materials[1].bump_multiplier, 0.3);
-    EXPECT_EQ(lib.materials[2].mapping, SurfaceMapping::Normal); // norm wins (mapping_spec.md, Changes)
+    EXPECT_EQ(lib.materials[2].mapping, SurfaceMapping::Normal); // norm wins (kernels/surface_mapping.md, "Degenerate cases")
     EXPECT_EQ(lib.materials[3].mapping, SurfaceMapping::None);
     // A scene's from_mtl override may choose another technique, or none.
     test::write_file(dir / "lib.mtl", "newmtl both\nbump h.png\nnorm n.png\n");

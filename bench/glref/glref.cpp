@@ -159,7 +159,7 @@ struct Material {
     bool clamp = false;   // "wrap": "clamp" -> GL_CLAMP_TO_EDGE (else GL_REPEAT)
     bool nearest = false; // "filter": "nearest" -> GL_NEAREST (else GL_LINEAR)
     bool maskInvert = false; // MTL map_d (opacity): discard where texture(mask).r < maskThreshold
-    // Surface mapping (the mapping specification, /work/mapping_spec.md in the project).
+    // Surface mapping (the mapping specification, kernels/surface_mapping.md in the project).
     fs::path normalMap, heightMap;
     bool normalMapFlipY = false; // "normal_map_y": "-y" (DirectX convention)
     Mapping mapping = Mapping::None;

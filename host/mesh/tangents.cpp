@@ -44,7 +44,7 @@ FaceTangent face_tangent(const Mesh& m, const uint32_t* idx)
     if (!(det != 0) || !std::isfinite(det))
         return f;
     // dP/du = (e1 dv2 - e2 dv1) / det: the sign of det keeps the direction of growing u
-    // on mirrored faces (MikkTSpace's fS; mapping_spec.md, "Changes").
+    // on mirrored faces (MikkTSpace's fS; kernels/surface_mapping.md, "Tangent frame").
     f.sign = det > 0 ? 1 : -1;
     f.t = (e1 * dv2 - e2 * dv1) * double(f.sign);
     return f;

@@ -1,5 +1,5 @@
 // Per-vertex tangent frames for surface mapping, in the MikkTSpace convention
-// (/work/mapping_spec.md, "Tangent frame"): per face the tangent of the uv parametrisation
+// (kernels/surface_mapping.md, "Tangent frame"): per face the tangent of the uv parametrisation
 // and its handedness; per vertex the angle-weighted sum of the faces' tangents projected
 // onto the vertex normal's plane, over the faces of one handedness.
 #pragma once

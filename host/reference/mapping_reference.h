@@ -1,4 +1,4 @@
-// The double-precision reference of surface mapping (/work/mapping_spec.md): one pixel's
+// The double-precision reference of surface mapping (kernels/surface_mapping.md): one pixel's
 // perturbed normal and shifted texture coordinates, written from the specification in
 // plain C++, apart from the kernels' lane code (kernels/surface_mapping.h). Only texture
 // sampling is shared (kernels/texture_sampling.h, as for the base maps).

@@ -288,7 +288,7 @@ void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem
                      {"planar", UvMapping::Planar}});
 }
 
-// The surface mapping fields of a material (/work/mapping_spec.md): the maps, the
+// The surface mapping fields of a material (kernels/surface_mapping.md): the maps, the
 // technique and its parameters. An MTL material's values (norm, map_bump -bm) are the
 // defaults. Each technique needs its map; parameters need the map they act on.
 void parse_material_mapping(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
