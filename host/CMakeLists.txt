@@ -74,6 +74,7 @@ add_library(clshade_engine STATIC
   opencl/driver_cache.cpp
   opencl/kernel_sources.cpp
   opencl/opencl_runtime.cpp
+  opencl/program_cache.cpp
   opencl/shade_pixels_launch.cpp
   render/memory_budget.cpp
   render/renderer.cpp

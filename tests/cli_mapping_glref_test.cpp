@@ -565,11 +565,7 @@ TEST(MappingAgreement, ObjMtlTwoMaterialsWithMaskMatchLlvmpipe)
     ASSERT_FALSE(glref_binary().empty());
     const auto dir = temp_dir();
     const MtlScene s = write_mtl_scene(dir, write_assets(dir));
-    std::string text;
-    {
-        std::ifstream in(s.scene);
-        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    }
+    std::string text = test::read_file(s.scene);
     expect_agreement(render_both(dir, "wall-mtl", text), kMinWithinNormalBumpParallax, 20000);
 
     // A from_mtl entry turns the bricks' mapping into occlusion (their norm map stays the

@@ -256,8 +256,7 @@ TEST(MappingCli, SceneWithoutMappingRendersTheSameBytesAndKernel)
         "b.png");
     EXPECT_EQ(a["variant"], b["variant"]);
     EXPECT_EQ(a["variant"].get<std::string>().find("CLS_MAP"), std::string::npos);
-    std::ifstream fa(dir / "a.png", std::ios::binary), fb(dir / "b.png", std::ios::binary);
-    const std::string ba((std::istreambuf_iterator<char>(fa)), {}), bb((std::istreambuf_iterator<char>(fb)), {});
+    const std::string ba = test::read_file(dir / "a.png"), bb = test::read_file(dir / "b.png");
     EXPECT_FALSE(ba.empty());
     EXPECT_TRUE(ba == bb) << "the PNG files differ";
 }

@@ -82,8 +82,10 @@ TEST(CliStages, ShadeStatsGiveTheGBufferFile)
     }
 }
 
-// A fresh PoCL cache folder: the first render compiles (the folder gains an entry), the
-// second finds the program there; the summary line says which.
+// Fresh PoCL and clshade cache folders: the first render compiles (PoCL's folder gains
+// an entry), the second makes the program from clshade's program cache, a third with that
+// cache off finds the program in PoCL's, and one whose program-cache entry was damaged
+// falls back to the source; the summary line says which, and all four write the same bytes.
 TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
 {
     const fs::path work = work_folder();
@@ -91,17 +93,40 @@ TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
     test::run_command("'" + std::string(test::clshade_binary()) + "' info", &platforms);
     if (platforms.find("Portable Computing Language") == std::string::npos)
         GTEST_SKIP() << "the cache probe knows PoCL only";
-    const fs::path cache = work / "pocl-cache"; // new with the test's folder: the first build compiles
-    fs::remove_all(cache);
-    fs::create_directories(cache);
-    const std::string env = "POCL_CACHE_DIR='" + cache.string() + "' POCL_KERNEL_CACHE=1";
-    std::string first, second;
+    const fs::path pocl = work / "pocl-cache", programs = work / "clshade-cache";
+    for (const fs::path& folder : {pocl, programs}) {
+        fs::remove_all(folder);
+        fs::create_directories(folder);
+    }
+    const std::string pocl_env = "POCL_CACHE_DIR='" + pocl.string() + "' POCL_KERNEL_CACHE=1";
+    const std::string env = pocl_env + " CLSHADE_CACHE_DIR='" + programs.string() + "'";
+    std::string first, second, third, fourth;
     ASSERT_EQ(clshade(work, "render scene.json -o a.png --stats a.json", &first, env), 0) << first;
     ASSERT_EQ(clshade(work, "render scene.json -o b.png --stats b.json", &second, env), 0) << second;
+    ASSERT_EQ(clshade(work, "render scene.json -o c.png --stats c.json", &third, pocl_env + " CLSHADE_CACHE_DIR=off"), 0)
+        << third;
     EXPECT_EQ(read_json(work / "a.json")["kernel_cache"], "compiled");
-    EXPECT_EQ(read_json(work / "b.json")["kernel_cache"], "driver_cache");
+    EXPECT_EQ(read_json(work / "b.json")["kernel_cache"], "program_cache");
+    EXPECT_EQ(read_json(work / "c.json")["kernel_cache"], "driver_cache");
     EXPECT_NE(first.find("cold: compiled in this run"), std::string::npos) << first;
-    EXPECT_NE(second.find("PoCL's kernel cache"), std::string::npos) << second;
+    EXPECT_NE(second.find("clshade's program cache"), std::string::npos) << second;
+    EXPECT_NE(third.find("PoCL's kernel cache"), std::string::npos) << third;
+
+    // One entry, named by its key; its binary's bytes replaced by garbage of the same length.
+    std::vector<fs::path> entries;
+    for (const auto& e : fs::directory_iterator(programs / "programs"))
+        entries.push_back(e.path());
+    ASSERT_EQ(entries.size(), 1u);
+    std::string bytes = test::read_file(entries[0]);
+    ASSERT_GT(bytes.size(), 4096u);
+    std::fill(bytes.end() - 4096, bytes.end(), '\x5a');
+    test::write_file(entries[0], bytes);
+    ASSERT_EQ(clshade(work, "render scene.json -o d.png --stats d.json", &fourth, env), 0) << fourth;
+    EXPECT_NE(read_json(work / "d.json")["kernel_cache"], "program_cache") << fourth;
+
+    const std::string image = test::read_file(work / "a.png");
+    for (const char* other : {"b.png", "c.png", "d.png"})
+        EXPECT_EQ(test::read_file(work / other), image) << other;
 }
 
 // fast and small write the same pixels (read back through OpenImageIO, an independent

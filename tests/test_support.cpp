@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <memory>
 
 #include <unistd.h>
@@ -59,6 +60,12 @@ std::filesystem::path write_file(const std::filesystem::path& file, const std::s
     std::ofstream out(file, std::ios::binary);
     out << text;
     return file;
+}
+
+std::string read_file(const std::filesystem::path& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 int run_command(const std::string& command, std::string* output)

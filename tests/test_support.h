@@ -25,6 +25,9 @@ OpenClRuntime& runtime();
 // Writes text to a file (creating folders) and returns its path.
 std::filesystem::path write_file(const std::filesystem::path& file, const std::string& text);
 
+// A file's bytes; empty when it cannot be read.
+std::string read_file(const std::filesystem::path& file);
+
 // Runs a shell command line; returns its exit status and puts stdout+stderr in *output.
 int run_command(const std::string& command, std::string* output = nullptr);
 

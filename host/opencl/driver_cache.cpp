@@ -35,13 +35,15 @@ std::set<std::string> DriverCacheProbe::entries() const
     return out;
 }
 
-std::string kernel_cache_state(int builds, int compiled, int cache_hits)
+std::string kernel_cache_state(int builds, int compiled, int driver_hits, int program_hits)
 {
     if (builds == 0)
         return "reused";
     if (compiled > 0)
         return "compiled";
-    if (cache_hits == builds)
+    if (program_hits == builds)
+        return "program_cache";
+    if (driver_hits + program_hits == builds)
         return "driver_cache";
     return "built";
 }
@@ -52,6 +54,8 @@ const char* kernel_cache_words(const std::string& state)
         return "warm: already built in this process";
     if (state == "compiled")
         return "cold: compiled in this run";
+    if (state == "program_cache")
+        return "clshade's program cache: the driver's binary loaded, not compiled";
     if (state == "driver_cache")
         return "PoCL's kernel cache: loaded, not compiled";
     return "built in this run; the driver's cache unknown";

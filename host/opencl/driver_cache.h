@@ -31,9 +31,11 @@ private:
 };
 
 // What the program builds of a render did: "reused" (none: built earlier in this
-// process), "driver_cache" (every build was PoCL's cache hit), "compiled" (at least one
-// was compiled), "built" (built, the driver's cache unknown).
-std::string kernel_cache_state(int builds, int compiled, int cache_hits);
+// process), "program_cache" (every build was made from clshade's program cache,
+// host/opencl/program_cache.h), "driver_cache" (every build was taken from a cache, at
+// least one from PoCL's), "compiled" (at least one was compiled), "built" (built, the
+// driver's cache unknown).
+std::string kernel_cache_state(int builds, int compiled, int driver_hits, int program_hits);
 
 // The summary line's words for a state.
 const char* kernel_cache_words(const std::string& state);

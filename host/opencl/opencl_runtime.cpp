@@ -5,6 +5,7 @@
 
 #include "host/opencl/driver_cache.h"
 #include "host/opencl/kernel_sources.h"
+#include "host/opencl/program_cache.h"
 
 namespace clshade {
 
@@ -91,6 +92,9 @@ OpenClRuntime::OpenClRuntime(int index)
         throw input_error("--device: got ", index, ", expected a device number from 0 to ",
                           devices.size() - 1, " (see `clshade info`)");
     info_ = devices[index];
+    const cl::Platform platform(info_.device.getInfo<CL_DEVICE_PLATFORM>());
+    driver_ = info_.platform + " | " + platform.getInfo<CL_PLATFORM_VERSION>() + " | " + info_.name + " | " +
+              info_.device.getInfo<CL_DEVICE_VERSION>() + " | " + info_.device.getInfo<CL_DRIVER_VERSION>();
     cl_call("creating a context", [&] { context_ = cl::Context(info_.device); return 0; });
     cl_call("creating a command queue", [&] {
         queue_ = cl::CommandQueue(context_, info_.device, CL_QUEUE_PROFILING_ENABLE);
@@ -105,34 +109,61 @@ cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& ker
     auto it = programs_.find(key);
     if (it == programs_.end()) {
         auto start = std::chrono::steady_clock::now();
-        const DriverCacheProbe probe(info_.platform);
-        const std::set<std::string> before = probe.known() ? probe.entries() : std::set<std::string>{};
-        std::string source = kernel_program_source(file);
-        cl::Program program(context_, source);
-        try {
-            program.build({info_.device}, options.c_str());
-        } catch (const cl::Error& e) {
-            std::string log;
-            try {
-                log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(info_.device);
-            } catch (const cl::Error&) {
-            }
-            throw DeviceError("OpenCL: building kernels/" + file + " with options \"" + options +
-                              "\" failed (" + cl_error_name(e.err()) + "); build log:\n" + log);
+        const std::string source = kernel_program_source(file);
+        const std::string cache_key = ProgramCache::key(driver_, options, source);
+        std::optional<cl::Program> program = from_binary(cache_key, options);
+        if (program) {
+            ++binary_hits_;
+        } else {
+            program = from_source(file, source, options);
+            program_cache_.store(cache_key, program->getInfo<CL_PROGRAM_BINARIES>().at(0));
         }
         build_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                                 start).count();
         ++builds_;
-        if (probe.known()) {
-            const std::set<std::string> after = probe.entries();
-            bool added = false;
-            for (const std::string& e : after)
-                added = added || !before.count(e);
-            ++(added ? compiled_ : cache_hits_);
-        }
-        it = programs_.emplace(key, program).first;
+        it = programs_.emplace(key, *program).first;
     }
     return cl_call("creating a kernel", [&] { return cl::Kernel(it->second, kernel.c_str()); });
+}
+
+std::optional<cl::Program> OpenClRuntime::from_binary(const std::string& cache_key, const std::string& options)
+{
+    std::optional<std::vector<unsigned char>> binary = program_cache_.find(cache_key);
+    if (!binary)
+        return std::nullopt;
+    try {
+        cl::Program program(context_, {info_.device}, cl::Program::Binaries{*binary});
+        program.build({info_.device}, options.c_str());
+        return program;
+    } catch (const cl::Error&) {
+        return std::nullopt; // a binary this driver no longer takes: build from source
+    }
+}
+
+cl::Program OpenClRuntime::from_source(const std::string& file, const std::string& source, const std::string& options)
+{
+    const DriverCacheProbe probe(info_.platform);
+    const std::set<std::string> before = probe.known() ? probe.entries() : std::set<std::string>{};
+    cl::Program program(context_, source);
+    try {
+        program.build({info_.device}, options.c_str());
+    } catch (const cl::Error& e) {
+        std::string log;
+        try {
+            log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(info_.device);
+        } catch (const cl::Error&) {
+        }
+        throw DeviceError("OpenCL: building kernels/" + file + " with options \"" + options +
+                          "\" failed (" + cl_error_name(e.err()) + "); build log:\n" + log);
+    }
+    if (probe.known()) {
+        const std::set<std::string> after = probe.entries();
+        bool added = false;
+        for (const std::string& e : after)
+            added = added || !before.count(e);
+        ++(added ? compiled_ : cache_hits_);
+    }
+    return program;
 }
 
 double event_ms(const cl::Event& event)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "host/opencl/engine_layer.h"
+#include "host/opencl/program_cache.h"
 
 #define CL_HPP_ENABLE_EXCEPTIONS
 #define CL_HPP_MINIMUM_OPENCL_VERSION 120
@@ -10,6 +11,7 @@
 #include <CL/opencl.hpp>
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,15 +60,26 @@ public:
     // kernel cache, where that can be told (host/opencl/driver_cache.h; else neither counts).
     int builds_compiled() const { return compiled_; }
     int builds_from_driver_cache() const { return cache_hits_; }
+    // Of those builds, how many were made from clshade's program cache (the driver's own
+    // binary of an earlier build: host/opencl/program_cache.h).
+    int builds_from_program_cache() const { return binary_hits_; }
 
 private:
+    // The program of `cache_key` from the program cache, or nothing (no entry, or a
+    // binary the driver refuses).
+    std::optional<cl::Program> from_binary(const std::string& cache_key, const std::string& options);
+    // The program built from source; throws DeviceError with the build log.
+    cl::Program from_source(const std::string& file, const std::string& source, const std::string& options);
+
     DeviceInfo info_;
+    std::string driver_; // platform, device, versions: the program cache's key
+    ProgramCache program_cache_;
     cl::Context context_;
     cl::CommandQueue queue_;
     std::map<std::string, cl::Program> programs_;
     double build_ms_ = 0;
     int builds_ = 0;
-    int compiled_ = 0, cache_hits_ = 0;
+    int compiled_ = 0, cache_hits_ = 0, binary_hits_ = 0;
 };
 
 // Device time of a finished command, in ms, from its profiling event (the queue profiles).

@@ -26,20 +26,20 @@ glm::dmat4 model_matrix(const Transform& t)
     return glm::scale(m, t.scale);
 }
 
-// The kernel builds since `before` (runtime counts: builds, compiled, cache hits), as
-// RenderReport::kernel_cache.
+// The kernel builds since `before` (runtime counts: builds, compiled, driver's and
+// program cache's hits), as RenderReport::kernel_cache.
 struct BuildCounts {
-    int builds, compiled, cache_hits;
+    int builds, compiled, driver_hits, program_hits;
 };
 BuildCounts build_counts(const OpenClRuntime& r)
 {
-    return {r.builds(), r.builds_compiled(), r.builds_from_driver_cache()};
+    return {r.builds(), r.builds_compiled(), r.builds_from_driver_cache(), r.builds_from_program_cache()};
 }
 std::string cache_state_since(const OpenClRuntime& r, const BuildCounts& before)
 {
     const BuildCounts now = build_counts(r);
     return kernel_cache_state(now.builds - before.builds, now.compiled - before.compiled,
-                              now.cache_hits - before.cache_hits);
+                              now.driver_hits - before.driver_hits, now.program_hits - before.program_hits);
 }
 
 // A world-space G-buffer's positions and normals in view space (`view` is a rigid
