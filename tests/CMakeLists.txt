@@ -5,6 +5,11 @@
 #   cli_*_test.cpp     the clshade executable end to end (cli_*_glref_test.cpp: against
 #                      the OpenGL renderer, built only with CLSHADE_GLREF=ON)
 find_package(GTest REQUIRED)
+
+# How the test files themselves are compiled (appended to the build's flags). The
+# sanitizer build (CMakePresets.json) compiles them at -O0, still instrumented: -O0 halves
+# clang's time on a test file under ASan + UBSan, and the code under test keeps -O2.
+set(CLSHADE_TEST_CODE_FLAGS "-O1" CACHE STRING "Compiler flags for the test files (not the code under test)")
 include(GoogleTest)
 
 add_library(clshade_test_support STATIC test_support.cpp mapping_assets.cpp)
@@ -24,6 +29,13 @@ foreach(tier host kernel cli)
   if(sources)
     add_executable(${tier}_tests ${sources})
     target_link_libraries(${tier}_tests PRIVATE clshade_test_support GTest::gtest_main clshade_warnings)
+    # Compile time, which CI pays twice (release and sanitizer builds): the headers every
+    # test file includes are parsed once per executable (a precompiled header), and the
+    # tests' own code, which checks results rather than setting speed, is compiled with
+    # CLSHADE_TEST_CODE_FLAGS (the code under test keeps the build's own flags).
+    target_precompile_headers(${tier}_tests PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <filesystem>
+                              <string> <vector> <map> <fstream> <sstream> <cmath>)
+    target_compile_options(${tier}_tests PRIVATE ${CLSHADE_TEST_CODE_FLAGS})
     if(tier STREQUAL "cli")
       add_dependencies(${tier}_tests clshade)
       if(TARGET clshade-glref)

@@ -26,11 +26,6 @@ std::filesystem::path write_scene(const std::filesystem::path& dir, const std::s
                                             (shading.empty() ? "" : ",\n  \"shading\": " + shading) + "\n}\n");
 }
 
-nlohmann::json read_json(const std::filesystem::path& file)
-{
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-}
 
 int render(const std::string& args, std::string* output)
 {
@@ -58,7 +53,7 @@ TEST(CliCompare, WritesThePerPixelAndGouraudImagesTheHeatMapAndTheStatistics)
     EXPECT_EQ(diff.width, 160);
     EXPECT_GT(diff.height, 120); // the legend band
 
-    const nlohmann::json stats = read_json(dir / "stats.json");
+    const nlohmann::json stats = test::read_json(dir / "stats.json");
     EXPECT_EQ(stats["mode"], "compare");
     ASSERT_TRUE(stats.contains("compare")) << stats.dump(2);
     const nlohmann::json& c = stats["compare"];
@@ -102,7 +97,7 @@ TEST(CliCompare, VertexModeReportsTheKernelsErrorAgainstTheDoubleReference)
                      &out),
               0)
         << out;
-    const nlohmann::json stats = read_json(dir / "stats.json");
+    const nlohmann::json stats = test::read_json(dir / "stats.json");
     EXPECT_EQ(stats["mode"], "vertex");
     ASSERT_TRUE(stats.contains("reference")) << stats.dump(2);
     const nlohmann::json& r = stats["reference"];

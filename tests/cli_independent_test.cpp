@@ -84,10 +84,6 @@ Picture read_picture(const fs::path& file)
 
 // ---- Running clshade ---------------------------------------------------------------------
 
-int clshade(const fs::path& work, const std::string& args, std::string* output)
-{
-    return test::run_command("cd '" + work.string() + "' && '" + test::clshade_binary() + "' " + args, output);
-}
 
 // The meshes the scenes name: a fine unit UV sphere (vertex normal = vertex position)
 // and quads in the plane z = 0 (normal +Z, uv linear in x and y).
@@ -109,9 +105,9 @@ Rendered render(const fs::path& work, const json& scene, const std::string& extr
     Rendered r;
     test::write_file(work / "scene.json", scene.dump(2));
     std::string out;
-    int code = clshade(work, "render scene.json -o out.exr --gbuffer-out gb.exr --stats stats.json " + extra, &out);
+    int code = test::clshade_in(work, "render scene.json -o out.exr --gbuffer-out gb.exr --stats stats.json " + extra, &out);
     EXPECT_EQ(code, 0) << out;
-    code = clshade(work, "render scene.json -o out.png " + extra, &out);
+    code = test::clshade_in(work, "render scene.json -o out.png " + extra, &out);
     EXPECT_EQ(code, 0) << out;
     r.gbuffer = read_picture(work / "gb.exr");
     r.exr = read_picture(work / "out.exr");

@@ -20,15 +20,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-void write_png(const fs::path& file, int w, int h, int channels, const std::vector<uint8_t>& data)
-{
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out);
-    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
-    ASSERT_TRUE(out->open(file.string(), spec));
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, data.data()));
-    ASSERT_TRUE(out->close());
-}
 
 // Bricks: a grey height map (mortar 0.1, bricks 0.9 with bevels) and its RGB normal map,
 // 64 x 32, written as PNG (the first row of the file is the top of the image).
@@ -51,12 +42,12 @@ void write_brick_maps(const fs::path& dir)
             for (double c : {-hu / len, -hv / len, 1 / len})
                 rgb.push_back(static_cast<uint8_t>(std::lround((0.5 + 0.5 * c) * 255)));
         }
-    write_png(dir / "height.png", w, h, 1, grey);
-    write_png(dir / "normal.png", w, h, 3, rgb);
+    test::write_png(dir / "height.png", w, h, 1, grey);
+    test::write_png(dir / "normal.png", w, h, 3, rgb);
     std::vector<uint8_t> base;
     for (int i = 0; i < 16 * 16; ++i)
         base.insert(base.end(), {static_cast<uint8_t>(150 + i % 7 * 10), static_cast<uint8_t>(80 + i % 5 * 9), 60});
-    write_png(dir / "base.png", 16, 16, 3, base);
+    test::write_png(dir / "base.png", 16, 16, 3, base);
 }
 
 // A folder with a quad (quad.obj), a sphere (sphere.obj), the same quad without texture

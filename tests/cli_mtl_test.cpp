@@ -21,15 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void write_png(const fs::path& file, int w, int h, int channels, const std::vector<uint8_t>& data)
-{
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out);
-    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
-    ASSERT_TRUE(out->open(file.string(), spec));
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, data.data()));
-    ASSERT_TRUE(out->close());
-}
 
 struct Rgba8 {
     int width = 0, height = 0;
@@ -70,7 +61,7 @@ struct MtlFolder {
                                           "usemtl green\nf 5/1 6/2 7/3 8/4\n");
         write_mtl("newmtl red\nKa 0 0 0\nKd 0.8 0.2 0.1\nKs 0 0 0\n"
                   "newmtl green\nKa 0 0 0\nKd 0.1 0.7 0.3\nKs 0\nmap_d -clamp on opacity.png\n");
-        write_png(dir / "opacity.png", 2, 1, 1, {255, 0});
+        test::write_png(dir / "opacity.png", 2, 1, 1, {255, 0});
     }
     void write_mtl(const std::string& text) const { test::write_file(dir / "two.mtl", text); }
     fs::path scene(const std::string& materials = "[]", const std::string& object_extra = "",

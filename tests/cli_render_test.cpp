@@ -51,11 +51,6 @@ std::set<std::string> listing(const fs::path& dir)
     return names;
 }
 
-nlohmann::json read_json(const fs::path& file)
-{
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-}
 
 // Two spheres of different materials, a world-space point light with attenuation and a
 // view-space directional light, on a pure green background that no covered pixel can
@@ -121,7 +116,7 @@ TEST(CliRender, WritesThePngAndTheStatistics)
     const float green[4] = {0, 1, 0, 1};
     const size_t covered = pixels_unlike(png, green);
 
-    const nlohmann::json s = read_json(work / "stats.json");
+    const nlohmann::json s = test::read_json(work / "stats.json");
     for (const char* key : {"width", "height", "triangles", "pixels_covered", "raster_ms", "shade_ms", "total_ms",
                             "kernel_build_ms", "device", "reference"})
         EXPECT_TRUE(s.contains(key)) << key;
@@ -161,7 +156,7 @@ TEST(CliRender, SizeOptionAndExrOutput)
       "objects": [{"mesh": "sphere.obj"}]})");
     ASSERT_EQ(clshade(work, "render scene.json -o out.exr --size 40x30 --stats stats.json").code, 0);
     ASSERT_EQ(clshade(work, "render scene.json -o out.png --size 40x30").code, 0);
-    const nlohmann::json s = read_json(work / "stats.json");
+    const nlohmann::json s = test::read_json(work / "stats.json");
     EXPECT_EQ(s["width"], 40);
     EXPECT_EQ(s["height"], 30);
     EXPECT_FALSE(s.contains("reference"));
@@ -263,7 +258,7 @@ TEST(CliGBuffer, RenderThenShadeGivesTheSameImage)
         EXPECT_EQ(a.b, b.b);
         EXPECT_EQ(a.a, b.a);
     }
-    EXPECT_EQ(read_json(work / "a.json")["pixels_covered"], read_json(work / "b.json")["pixels_covered"]);
+    EXPECT_EQ(test::read_json(work / "a.json")["pixels_covered"], test::read_json(work / "b.json")["pixels_covered"]);
 
     const GBuffer g = read_gbuffer_exr(work / "gb.exr", size_t(1) << 30);
     size_t covered = 0, positive_z = 0;
@@ -277,7 +272,7 @@ TEST(CliGBuffer, RenderThenShadeGivesTheSameImage)
             positive_z += g.pz[i] >= 0;
             materials.insert(g.material[i]);
         }
-    EXPECT_EQ(read_json(work / "a.json")["pixels_covered"], covered);
+    EXPECT_EQ(test::read_json(work / "a.json")["pixels_covered"], covered);
     EXPECT_EQ(positive_z, 0u);
     EXPECT_EQ(materials, (std::set<uint32_t>{0, 1}));
 }

@@ -35,25 +35,14 @@ fs::path work_folder()
     return work;
 }
 
-// `clshade ARGS` in `work` with environment assignments `env`; stdout and stderr together.
-int clshade(const fs::path& work, const std::string& args, std::string* output = nullptr, const std::string& env = "")
-{
-    return test::run_command("cd '" + work.string() + "' && " + env + " '" + test::clshade_binary() + "' " + args,
-                             output);
-}
 
-nlohmann::json read_json(const fs::path& file)
-{
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-}
 
 TEST(CliStages, StatsGiveEveryStageOfARender)
 {
     const fs::path work = work_folder();
     std::string out;
-    ASSERT_EQ(clshade(work, "render scene.json -o out.png --stats stats.json", &out), 0) << out;
-    const nlohmann::json s = read_json(work / "stats.json");
+    ASSERT_EQ(test::clshade_in(work, "render scene.json -o out.png --stats stats.json", &out), 0) << out;
+    const nlohmann::json s = test::read_json(work / "stats.json");
     ASSERT_TRUE(s.contains("stages") && s["stages"].is_object()) << s.dump();
     for (const char* stage : {"start_to_main", "scene", "opencl_setup", "textures", "meshes", "rasterization",
                               "kernel_program", "shading", "encoding", "writing"}) {
@@ -65,16 +54,16 @@ TEST(CliStages, StatsGiveEveryStageOfARender)
     }
     EXPECT_EQ(s["compression"], "fast");
     const std::string cache = s["kernel_cache"].get<std::string>();
-    EXPECT_TRUE(cache == "compiled" || cache == "driver_cache" || cache == "built") << cache;
+    EXPECT_TRUE(cache == "compiled" || cache == "driver_cache" || cache == "program_cache" || cache == "built") << cache;
 }
 
 TEST(CliStages, ShadeStatsGiveTheGBufferFile)
 {
     const fs::path work = work_folder();
     std::string out;
-    ASSERT_EQ(clshade(work, "render scene.json -o a.png --gbuffer-out gb.exr", &out), 0) << out;
-    ASSERT_EQ(clshade(work, "shade gb.exr scene.json -o b.png --stats stats.json", &out), 0) << out;
-    const nlohmann::json s = read_json(work / "stats.json");
+    ASSERT_EQ(test::clshade_in(work, "render scene.json -o a.png --gbuffer-out gb.exr", &out), 0) << out;
+    ASSERT_EQ(test::clshade_in(work, "shade gb.exr scene.json -o b.png --stats stats.json", &out), 0) << out;
+    const nlohmann::json s = test::read_json(work / "stats.json");
     for (const char* stage : {"start_to_main", "scene", "gbuffer_file", "opencl_setup", "kernel_program", "shading",
                               "encoding", "writing"}) {
         ASSERT_TRUE(s["stages"].contains(stage) && s["stages"][stage].is_number()) << stage;
@@ -101,13 +90,13 @@ TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
     const std::string pocl_env = "POCL_CACHE_DIR='" + pocl.string() + "' POCL_KERNEL_CACHE=1";
     const std::string env = pocl_env + " CLSHADE_CACHE_DIR='" + programs.string() + "'";
     std::string first, second, third, fourth;
-    ASSERT_EQ(clshade(work, "render scene.json -o a.png --stats a.json", &first, env), 0) << first;
-    ASSERT_EQ(clshade(work, "render scene.json -o b.png --stats b.json", &second, env), 0) << second;
-    ASSERT_EQ(clshade(work, "render scene.json -o c.png --stats c.json", &third, pocl_env + " CLSHADE_CACHE_DIR=off"), 0)
+    ASSERT_EQ(test::clshade_in(work, "render scene.json -o a.png --stats a.json", &first, env), 0) << first;
+    ASSERT_EQ(test::clshade_in(work, "render scene.json -o b.png --stats b.json", &second, env), 0) << second;
+    ASSERT_EQ(test::clshade_in(work, "render scene.json -o c.png --stats c.json", &third, pocl_env + " CLSHADE_CACHE_DIR=off"), 0)
         << third;
-    EXPECT_EQ(read_json(work / "a.json")["kernel_cache"], "compiled");
-    EXPECT_EQ(read_json(work / "b.json")["kernel_cache"], "program_cache");
-    EXPECT_EQ(read_json(work / "c.json")["kernel_cache"], "driver_cache");
+    EXPECT_EQ(test::read_json(work / "a.json")["kernel_cache"], "compiled");
+    EXPECT_EQ(test::read_json(work / "b.json")["kernel_cache"], "program_cache");
+    EXPECT_EQ(test::read_json(work / "c.json")["kernel_cache"], "driver_cache");
     EXPECT_NE(first.find("cold: compiled in this run"), std::string::npos) << first;
     EXPECT_NE(second.find("clshade's program cache"), std::string::npos) << second;
     EXPECT_NE(third.find("PoCL's kernel cache"), std::string::npos) << third;
@@ -121,8 +110,8 @@ TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
     ASSERT_GT(bytes.size(), 4096u);
     std::fill(bytes.end() - 4096, bytes.end(), '\x5a');
     test::write_file(entries[0], bytes);
-    ASSERT_EQ(clshade(work, "render scene.json -o d.png --stats d.json", &fourth, env), 0) << fourth;
-    EXPECT_NE(read_json(work / "d.json")["kernel_cache"], "program_cache") << fourth;
+    ASSERT_EQ(test::clshade_in(work, "render scene.json -o d.png --stats d.json", &fourth, env), 0) << fourth;
+    EXPECT_NE(test::read_json(work / "d.json")["kernel_cache"], "program_cache") << fourth;
 
     const std::string image = test::read_file(work / "a.png");
     for (const char* other : {"b.png", "c.png", "d.png"})
@@ -137,7 +126,7 @@ TEST(CliStages, BothCompressionsWriteTheSamePixels)
     std::string out;
     for (const char* c : {"fast", "small"})
         for (const char* ext : {"png", "exr"})
-            ASSERT_EQ(clshade(work, std::string("render scene.json --compression ") + c + " -o " + c + "." + ext, &out),
+            ASSERT_EQ(test::clshade_in(work, std::string("render scene.json --compression ") + c + " -o " + c + "." + ext, &out),
                       0)
                 << out;
     for (const char* ext : {".png", ".exr"}) {
@@ -162,7 +151,7 @@ TEST(CliStages, UnknownCompressionIsABadInput)
 {
     const fs::path work = work_folder();
     std::string out;
-    EXPECT_EQ(clshade(work, "render scene.json --compression tiny -o out.png", &out), 2);
+    EXPECT_EQ(test::clshade_in(work, "render scene.json --compression tiny -o out.png", &out), 2);
     EXPECT_NE(out.find("--compression: got \"tiny\", expected fast or small"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(work / "out.png"));
 }
@@ -174,10 +163,10 @@ TEST(CliStages, WithoutTheModuleOnlyTexturesFail)
     const fs::path work = work_folder();
     const std::string missing = "CLSHADE_OIIO_MODULE='" + (work / "absent.so").string() + "'";
     std::string out;
-    EXPECT_EQ(clshade(work, "render scene.json -o plain.png", &out, missing), 0) << out;
+    EXPECT_EQ(test::clshade_in(work, "render scene.json -o plain.png", &out, missing), 0) << out;
     EXPECT_TRUE(fs::exists(work / "plain.png"));
     const fs::path textured = test::source_dir() / "meshes" / "spot_textured.json";
-    EXPECT_EQ(clshade(work, "render '" + textured.string() + "' --size 32x24 -o tex.png", &out, missing), 2);
+    EXPECT_EQ(test::clshade_in(work, "render '" + textured.string() + "' --size 32x24 -o tex.png", &out, missing), 2);
     EXPECT_NE(out.find("cannot load libclshade_oiio.so"), std::string::npos) << out;
     EXPECT_NE(out.find("spot_texture.png"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(work / "tex.png"));

@@ -19,15 +19,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-void write_png(const fs::path& file, int w, int h, int channels, const std::vector<uint8_t>& data)
-{
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out);
-    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
-    ASSERT_TRUE(out->open(file.string(), spec));
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, data.data()));
-    ASSERT_TRUE(out->close());
-}
 
 // A folder with a textured quad (quad.obj, with vt), the same quad without texture
 // coordinates (plain.obj), an 8x8 RGB texture and a 4x1 stripe mask.
@@ -40,8 +31,8 @@ fs::path make_dir()
     for (int i = 0; i < 64; ++i)
         rgb.insert(rgb.end(), {static_cast<uint8_t>(i * 4), static_cast<uint8_t>(255 - i * 3),
                                static_cast<uint8_t>((i * 37) % 256)});
-    write_png(dir / "tex.png", 8, 8, 3, rgb);
-    write_png(dir / "mask.png", 4, 1, 1, {0, 255, 0, 255});
+    test::write_png(dir / "tex.png", 8, 8, 3, rgb);
+    test::write_png(dir / "mask.png", 4, 1, 1, {0, 255, 0, 255});
     return dir;
 }
 

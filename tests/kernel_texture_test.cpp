@@ -209,16 +209,6 @@ TEST(TextureKernel, UntexturedAndMaskOnlyScenesBuildNoTextureCode)
 
 // ---- The whole pipeline: a masked quad in front of a coloured quad -------------------
 
-template <typename T>
-void write_image_file(const std::filesystem::path& file, int w, int h, int channels, const std::vector<T>& data)
-{
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out);
-    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
-    ASSERT_TRUE(out->open(file.string(), spec));
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, data.data()));
-    ASSERT_TRUE(out->close());
-}
 
 uint8_t channel(const Image& image, int x, int y, int c)
 {
@@ -231,7 +221,7 @@ TEST(TextureMask, HolesShowTheQuadBehindAndKeptPartsTheFrontOne)
     write_obj(test::make_quad(-1, -1, 1, 1), dir / "front.obj");
     write_obj(test::make_quad(-3, -3, 3, 3), dir / "back.obj");
     // Vertical stripes, 4 texels: black (kept), white (discarded), black, white.
-    write_image_file(dir / "stripes.png", 4, 1, 1, std::vector<uint8_t>{0, 255, 0, 255});
+    test::write_png(dir / "stripes.png", 4, 1, 1, std::vector<uint8_t>{0, 255, 0, 255});
     // The front material is lit and textured by its own stripes to show it is shaded.
     const std::string scene = R"({
       "image": {"width": 96, "height": 96, "background": [0, 0, 1, 1]},

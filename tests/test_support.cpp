@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 namespace clshade::test {
@@ -68,6 +69,22 @@ std::string read_file(const std::filesystem::path& file)
     return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+nlohmann::json read_json(const std::filesystem::path& file)
+{
+    std::ifstream in(file);
+    return nlohmann::json::parse(in);
+}
+
+void write_png(const std::filesystem::path& file, int w, int h, int channels, const std::vector<uint8_t>& data)
+{
+    auto out = OIIO::ImageOutput::create(file.string());
+    ASSERT_TRUE(out);
+    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
+    ASSERT_TRUE(out->open(file.string(), spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, data.data()));
+    ASSERT_TRUE(out->close());
+}
+
 int run_command(const std::string& command, std::string* output)
 {
     std::string full = command + " 2>&1";
@@ -83,6 +100,11 @@ int run_command(const std::string& command, std::string* output)
     if (output)
         *output = text;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int clshade_in(const std::filesystem::path& work, const std::string& args, std::string* output, const std::string& env)
+{
+    return run_command("cd '" + work.string() + "' && " + env + " '" + clshade_binary() + "' " + args, output);
 }
 
 } // namespace clshade::test

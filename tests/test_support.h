@@ -2,8 +2,12 @@
 // scenes, the OpenCL runtime, files.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "host/mesh/mesh.h"
 #include "host/testing/shapes.h"
@@ -28,11 +32,23 @@ std::filesystem::path write_file(const std::filesystem::path& file, const std::s
 // A file's bytes; empty when it cannot be read.
 std::string read_file(const std::filesystem::path& file);
 
+// A JSON file's value (a clshade --stats file, a manifest); throws when it is not JSON.
+nlohmann::json read_json(const std::filesystem::path& file);
+
+// Writes w x h pixels of `channels` 8-bit values each (first row at the top) as an image
+// file through OpenImageIO, in the format its extension names; fails the test if it cannot.
+void write_png(const std::filesystem::path& file, int w, int h, int channels, const std::vector<uint8_t>& data);
+
 // Runs a shell command line; returns its exit status and puts stdout+stderr in *output.
 int run_command(const std::string& command, std::string* output = nullptr);
 
 // The clshade executable built with the tests, and the source tree.
 inline const char* clshade_binary() { return CLSHADE_BINARY; }
+
+// Runs `clshade ARGS` in the folder `work` with the environment assignments `env`
+// ("NAME=value ..."); returns its exit status and puts stdout and stderr in *output.
+int clshade_in(const std::filesystem::path& work, const std::string& args, std::string* output = nullptr,
+               const std::string& env = "");
 inline std::filesystem::path source_dir() { return CLSHADE_SOURCE_DIR; }
 // The independent OpenGL (Mesa llvmpipe) renderer bench/glref; empty when not built.
 inline std::string glref_binary() { return CLSHADE_GLREF_BINARY; }

@@ -243,37 +243,61 @@ Light parse_light(const json& v, const std::string& path, const std::filesystem:
     return l;
 }
 
+// What both groups of a material's fields need: the material's name for messages, map
+// paths (relative to the scene's folder), and fields that only mean something together
+// with another.
+struct MaterialFields {
+    MaterialFields(ObjectReader& reader, const Material& m, const std::filesystem::path& base_dir)
+        : r(reader), who(" (material \"" + m.name + "\")"), base_dir_(base_dir)
+    {
+    }
+
+    // The map path in `key`, or `current` when there is none (none, or the MTL
+    // material's: from_mtl).
+    std::filesystem::path map(const char* key, const std::filesystem::path& current) const
+    {
+        const json* v = r.get(key);
+        if (v == nullptr)
+            return current;
+        if (!v->is_string() || v->get<std::string>().empty())
+            r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
+        std::filesystem::path p = v->get<std::string>();
+        return p.is_absolute() ? p : base_dir_ / p;
+    }
+
+    // Fails when `key` is given but `ok` is false: it needs `what`, which the material lacks.
+    void needs(const char* key, bool ok, const char* what) const
+    {
+        if (r.has(key) && !ok)
+            r.fail(r.field(key) + who, *r.get(key),
+                   std::string(key) + " only together with " + what + " (the material has none)");
+    }
+
+    ObjectReader& r;
+    const std::string who;
+
+private:
+    const std::filesystem::path& base_dir_;
+};
+
 // The texture fields of a material (see Material in host/scene/scene.h). Fields that only
 // mean something with a map (combine without second_map, ...) are errors without it.
 void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
 {
-    const std::string who = " (material \"" + m.name + "\")";
-    auto map = [&](const char* key, const std::filesystem::path& current) -> std::filesystem::path {
-        const json* v = r.get(key);
-        if (v == nullptr)
-            return current; // none, or the MTL material's (from_mtl)
-        if (!v->is_string() || v->get<std::string>().empty())
-            r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
-        std::filesystem::path p = v->get<std::string>();
-        return p.is_absolute() ? p : base_dir / p;
-    };
-    auto needs = [&](const char* key, bool ok, const char* what) {
-        if (r.has(key) && !ok)
-            r.fail(r.field(key) + who, *r.get(key),
-                   std::string(key) + " only together with " + what + " (the material has none)");
-    };
-    m.base_map = map("base_map", m.base_map);
-    m.second_map = map("second_map", m.second_map);
-    m.mask_map = map("mask_map", m.mask_map);
+    const MaterialFields f(r, m, base_dir);
+    const std::string& who = f.who;
+    m.base_map = f.map("base_map", m.base_map);
+    m.second_map = f.map("second_map", m.second_map);
+    m.mask_map = f.map("mask_map", m.mask_map);
     if (!m.second_map.empty() && m.base_map.empty())
         r.fail(r.field("second_map") + who, *r.get("second_map"),
                "a base_map too (second_map combines with it)");
-    needs("combine", !m.second_map.empty(), "second_map");
-    needs("mask_threshold", m.has_mask(), "mask_map");
-    needs("texture_mode", m.has_texture(), "base_map");
-    needs("wrap", m.uses_uvs(), "base_map or mask_map or a mapping");
-    needs("filter", m.uses_uvs(), "base_map or mask_map or a mapping");
-    needs("uv", m.uses_uvs(), "base_map or mask_map or a mapping");
+    f.needs("combine", !m.second_map.empty(), "second_map");
+    f.needs("mask_threshold", m.has_mask(), "mask_map");
+    f.needs("texture_mode", m.has_texture(), "base_map");
+    f.needs("wrap", m.uses_uvs(), "base_map or mask_map or a mapping");
+    f.needs("filter", m.uses_uvs(), "base_map or mask_map or a mapping");
+    f.needs("uv", m.uses_uvs(), "base_map or mask_map or a mapping");
     m.combine = r.choice("combine", m.combine,
                          {{"multiply", CombineMode::Multiply}, {"add", CombineMode::Add}});
     if (const json* t = r.get("mask_threshold"))
@@ -293,26 +317,13 @@ void parse_material_textures(ObjectReader& r, Material& m, const std::filesystem
 // defaults. Each technique needs its map; parameters need the map they act on.
 void parse_material_mapping(ObjectReader& r, Material& m, const std::filesystem::path& base_dir)
 {
-    const std::string who = " (material \"" + m.name + "\")";
-    auto map = [&](const char* key, const std::filesystem::path& current) -> std::filesystem::path {
-        const json* v = r.get(key);
-        if (v == nullptr)
-            return current;
-        if (!v->is_string() || v->get<std::string>().empty())
-            r.fail(r.field(key) + who, *v, "an image file path (PNG, JPEG, TIFF or EXR)");
-        std::filesystem::path p = v->get<std::string>();
-        return p.is_absolute() ? p : base_dir / p;
-    };
-    auto needs = [&](const char* key, bool ok, const char* what) {
-        if (r.has(key) && !ok)
-            r.fail(r.field(key) + who, *r.get(key),
-                   std::string(key) + " only together with " + what + " (the material has none)");
-    };
-    m.normal_map = map("normal_map", m.normal_map);
-    m.height_map = map("height_map", m.height_map);
-    needs("normal_map_y", !m.normal_map.empty(), "normal_map");
+    const MaterialFields f(r, m, base_dir);
+    const std::string& who = f.who;
+    m.normal_map = f.map("normal_map", m.normal_map);
+    m.height_map = f.map("height_map", m.height_map);
+    f.needs("normal_map_y", !m.normal_map.empty(), "normal_map");
     for (const char* key : {"bump_multiplier", "height_scale", "layers", "refinement"})
-        needs(key, !m.height_map.empty(), "height_map");
+        f.needs(key, !m.height_map.empty(), "height_map");
     m.normal_flip_y = r.choice("normal_map_y", m.normal_flip_y, {{"+y", false}, {"-y", true}}, who);
     m.mapping = r.choice("mapping", m.mapping,
                          {{"none", SurfaceMapping::None}, {"normal", SurfaceMapping::Normal},
