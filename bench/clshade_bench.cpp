@@ -29,6 +29,7 @@
 #include "bench/bench_support.h"
 #include "host/common/timing.h"
 #include "host/common/errors.h"
+#include "host/image/image_encode.h"
 #include "host/raster/rasterizer.h"
 #include "host/render/renderer.h"
 #include "host/reference/reference.h"
@@ -606,6 +607,54 @@ void render_cases(Bench& b, int runs)
 // each path (warm raster + shading); the per-vertex row's error is its difference from the
 // per-pixel image (whose own error against the double reference is about 3e-7), what
 // Gouraud shading loses. clshade-bench-vertex has the full sweep and real meshes.
+// The encoders on the bunny's 1080p frame, in this process (warm: the frame rendered
+// first): PNG from the RGBA8 image and EXR from the float one, each compression, median
+// wall time and CPU time (all threads) of the encoding alone, and the file's size.
+void encode_cases(Bench& b, int runs)
+{
+    Scene scene;
+    try {
+        scene = load_scene(std::filesystem::path(CLSHADE_SOURCE_DIR) / "bench/glref/scenes/bunny.json");
+    } catch (const InputError& e) {
+        Row r;
+        r.group = "encode", r.name = "bunny 1080p", r.note = std::string("skipped: ") + e.what();
+        b.add(r);
+        return;
+    }
+    scene.image.width = 1920, scene.image.height = 1080;
+    Renderer renderer;
+    RenderRequest request;
+    RenderReport report;
+    const Image rgba8 = renderer.render(scene, request, report);
+    request.format = PixelFormat::Float;
+    const Image rgba_float = renderer.render(scene, request, report);
+    for (const bool exr : {false, true})
+        for (const Compression c : {Compression::Fast, Compression::Small}) {
+            std::vector<double> wall, cpu;
+            size_t bytes = 0;
+            for (int i = 0; i <= runs; ++i) {
+                const double cpu_before = cpu_ms_self();
+                const auto start = std::chrono::steady_clock::now();
+                const EncodedFile file = exr ? encode_exr(rgba_float, c) : encode_png(rgba8, c);
+                const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+                if (i == 0)
+                    continue; // the first run touches the encoder's buffers
+                wall.push_back(ms);
+                cpu.push_back(cpu_ms_self() - cpu_before);
+                bytes = file.size;
+            }
+            Row r;
+            r.group = "encode";
+            r.name = std::string(exr ? "1080p float RGBA -> EXR " : "1080p RGBA8 -> PNG ") + compression_name(c);
+            r.width = 1920, r.height = 1080, r.lights = 1;
+            r.output = exr ? "float" : "rgba8";
+            r.time = summarise(wall);
+            r.cpu_ms = summarise(cpu).median;
+            r.note = std::to_string(bytes) + " bytes, CPU " + fmt(r.cpu_ms, "%.1f") + " ms";
+            b.add(r);
+        }
+}
+
 void vertex_cases(Bench& b, int runs, bool quick)
 {
     const std::string dir = make_temp_dir("clshade-bench-vertex");
@@ -1103,6 +1152,8 @@ int run(int argc, char** argv)
     kernel_cases(b, quick);
     if (b.wanted("render"))
         render_cases(b, runs);
+    if (b.wanted("encode"))
+        encode_cases(b, runs);
     if (b.wanted("textures"))
         texture_cases(b, runs);
     if (b.wanted("vertex"))

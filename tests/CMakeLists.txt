@@ -21,7 +21,13 @@ target_compile_definitions(clshade_test_support PUBLIC
   CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CLSHADE_GLREF_BINARY="$<$<TARGET_EXISTS:clshade-glref>:$<TARGET_FILE:clshade-glref>>")
 
-foreach(tier host kernel cli)
+# The tiers built; the sanitizer build (CMakePresets.json) leaves out the kernel tier: its
+# kernels run as PoCL's compiled code, which the sanitizers do not instrument, and the host
+# code around them (launches, textures, the double reference) runs under the sanitizers
+# in the CLI tests' renders.
+set(CLSHADE_TEST_TIERS "host;kernel;cli" CACHE STRING "The test tiers to build (host, kernel, cli)")
+
+foreach(tier ${CLSHADE_TEST_TIERS})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}_*_test.cpp)
   if(NOT TARGET clshade-glref)
     list(FILTER sources EXCLUDE REGEX "_glref_test\\.cpp$") # the OpenGL agreement tests need it
@@ -45,6 +51,10 @@ foreach(tier host kernel cli)
     gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
   endif()
 endforeach()
+
+# A test file whose own code does heavy work (a reference rasterizer walking every pixel)
+# is optimised in every build, without the precompiled header (whose flags differ).
+set_source_files_properties(host_raster_paths_test.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON COMPILE_OPTIONS -O1)
 
 # cli_independent_test.cpp reads the images and the G-buffer with OpenImageIO directly,
 # not through clshade's own readers.

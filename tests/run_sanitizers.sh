@@ -7,8 +7,12 @@
 #
 #   tests/run_sanitizers.sh [CTEST ARGS...]     e.g. -R Batch, or -L host
 #
-# Environment: CLSHADE_ASAN_JOBS (parallel build and test jobs, default 2). The OpenGL
-# agreement tests are not in this build (they test the OSMesa renderer, not clshade).
+# Environment: CLSHADE_ASAN_JOBS (parallel build and test jobs, default 2). Two tiers are
+# not in this build: the OpenGL agreement tests (they test the OSMesa renderer against
+# clshade, not clshade's memory) and the kernel tests (their kernels run as PoCL's
+# compiled code, which is not instrumented; the host code around them runs here in the
+# CLI tests' renders). The test files are compiled at -O0 (CMakePresets.json), the code
+# under test at -O2.
 #
 # Suppressions (tests/sanitizer/lsan.supp): none are needed with Debian 12's ICD loader
 # and PoCL 3.1 (no report from either); the file is where one would go, by library.
