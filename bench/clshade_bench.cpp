@@ -936,11 +936,17 @@ nlohmann::json run_child(const std::string& self, const std::string& args, const
 
 void process_cases(Bench& b, const std::string& self)
 {
-    // Cold: a new process with an empty PoCL kernel cache, then a new process with that
-    // cache filled; the in-process warm time is the kernel rows'.
+    // Cold: a new process with empty caches (PoCL's kernel cache and clshade's program
+    // cache), then new processes with PoCL's cache filled, without and with clshade's; the
+    // in-process warm time is the kernel rows'.
     const std::string cache = make_temp_dir("clshade-bench-pocl");
-    const std::string env = "POCL_CACHE_DIR=" + cache;
-    for (const char* which : {"cold (new process, empty PoCL cache)", "new process, PoCL cache filled"}) {
+    const std::string programs = make_temp_dir("clshade-bench-programs");
+    const std::string pocl_env = "POCL_CACHE_DIR=" + cache;
+    const std::pair<const char*, std::string> cold_cases[] = {
+        {"cold (new process, empty caches)", pocl_env + " CLSHADE_CACHE_DIR=" + programs},
+        {"new process, PoCL cache filled, no program cache", pocl_env + " CLSHADE_CACHE_DIR=off"},
+        {"new process, both caches filled", pocl_env + " CLSHADE_CACHE_DIR=" + programs}};
+    for (const auto& [which, env] : cold_cases) {
         nlohmann::json j = run_child(self, "cold", env);
         Row r;
         r.group = "cold", r.name = which, r.width = 1920, r.height = 1080, r.lights = 1;
@@ -953,6 +959,7 @@ void process_cases(Bench& b, const std::string& self)
         b.add(r);
     }
     std::filesystem::remove_all(cache);
+    std::filesystem::remove_all(programs);
 
     // Memory: one child per case, so each peak is its own.
     struct MemCase {

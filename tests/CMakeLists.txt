@@ -10,6 +10,7 @@ find_package(GTest REQUIRED)
 # sanitizer build (CMakePresets.json) compiles them at -O0, still instrumented: -O0 halves
 # clang's time on a test file under ASan + UBSan, and the code under test keeps -O2.
 set(CLSHADE_TEST_CODE_FLAGS "-O1" CACHE STRING "Compiler flags for the test files (not the code under test)")
+separate_arguments(test_code_flags UNIX_COMMAND "${CLSHADE_TEST_CODE_FLAGS}")
 include(GoogleTest)
 
 add_library(clshade_test_support STATIC test_support.cpp mapping_assets.cpp)
@@ -41,14 +42,17 @@ foreach(tier ${CLSHADE_TEST_TIERS})
     # CLSHADE_TEST_CODE_FLAGS (the code under test keeps the build's own flags).
     target_precompile_headers(${tier}_tests PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <filesystem>
                               <string> <vector> <map> <fstream> <sstream> <cmath>)
-    target_compile_options(${tier}_tests PRIVATE ${CLSHADE_TEST_CODE_FLAGS})
+    target_compile_options(${tier}_tests PRIVATE ${test_code_flags})
     if(tier STREQUAL "cli")
       add_dependencies(${tier}_tests clshade)
       if(TARGET clshade-glref)
         add_dependencies(${tier}_tests clshade-glref)
       endif()
     endif()
-    gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
+    # The tests keep their program cache (host/opencl/program_cache.h) in the build
+    # folder, not the user's.
+    gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier}
+                         ENVIRONMENT "CLSHADE_CACHE_DIR=${CMAKE_BINARY_DIR}/test-program-cache")
   endif()
 endforeach()
 

@@ -73,8 +73,9 @@ TEST(CliStages, ShadeStatsGiveTheGBufferFile)
 
 // Fresh PoCL and clshade cache folders: the first render compiles (PoCL's folder gains
 // an entry), the second makes the program from clshade's program cache, a third with that
-// cache off finds the program in PoCL's, and one whose program-cache entry was damaged
-// falls back to the source; the summary line says which, and all four write the same bytes.
+// cache off finds the program in PoCL's, one whose program-cache entry was damaged
+// builds from source (PoCL's cache) and writes the entry again, which the next one uses;
+// the summary line says which, and all five write the same bytes.
 TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
 {
     const fs::path work = work_folder();
@@ -111,10 +112,14 @@ TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
     std::fill(bytes.end() - 4096, bytes.end(), '\x5a');
     test::write_file(entries[0], bytes);
     ASSERT_EQ(test::clshade_in(work, "render scene.json -o d.png --stats d.json", &fourth, env), 0) << fourth;
-    EXPECT_NE(test::read_json(work / "d.json")["kernel_cache"], "program_cache") << fourth;
+    EXPECT_EQ(test::read_json(work / "d.json")["kernel_cache"], "driver_cache") << fourth;
+    // That build wrote the entry again, whole: the next one is a program-cache hit.
+    std::string fifth;
+    ASSERT_EQ(test::clshade_in(work, "render scene.json -o e.png --stats e.json", &fifth, env), 0) << fifth;
+    EXPECT_EQ(test::read_json(work / "e.json")["kernel_cache"], "program_cache") << fifth;
 
     const std::string image = test::read_file(work / "a.png");
-    for (const char* other : {"b.png", "c.png", "d.png"})
+    for (const char* other : {"b.png", "c.png", "d.png", "e.png"})
         EXPECT_EQ(test::read_file(work / other), image) << other;
 }
 

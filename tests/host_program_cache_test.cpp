@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "host/opencl/driver_cache.h"
 #include "host/opencl/program_cache.h"
 #include "tests/test_support.h"
 
@@ -55,7 +56,8 @@ std::string flip_last(std::string bytes)
 }
 
 // A file cut short, lengthened, empty, with an impossible length, another format's
-// header, or a binary with one bit flipped (the checksum's case).
+// header, a binary with one bit flipped (the checksum's case), or a header claiming an
+// exabyte binary (refused from the file's size, before any allocation).
 TEST(ProgramCache, DamagedFilesAreMisses)
 {
     const ProgramCache cache(test::temp_dir() / "cache");
@@ -65,7 +67,8 @@ TEST(ProgramCache, DamagedFilesAreMisses)
     ASSERT_FALSE(whole.empty());
     for (const std::string& damaged :
          {whole.substr(0, whole.size() - 1), whole + "x", std::string(), std::string("clshade program 1 9999999999"),
-          "clshade program 2" + whole.substr(17), flip_last(whole)}) {
+          "clshade program 2" + whole.substr(17), flip_last(whole),
+          "clshade program 1 " + std::to_string(key.size()) + " 1152921504606846976 0\n" + key}) {
         test::write_file(cache.entry(key), damaged);
         EXPECT_FALSE(cache.find(key)) << damaged.size() << " bytes";
     }
@@ -118,6 +121,19 @@ TEST(ProgramCache, TheEnvironmentNamesTheFolderOrTurnsItOff)
     ScopedEnv xdg("XDG_CACHE_HOME", nullptr);
     ScopedEnv home("HOME", "/home/someone");
     EXPECT_EQ(ProgramCache().folder(), fs::path("/home/someone/.cache/clshade/programs"));
+}
+
+// The label of a render's builds (builds, compiled, PoCL's hits, program-cache hits).
+TEST(KernelCacheState, EachMixOfBuildsHasItsLabel)
+{
+    EXPECT_EQ(kernel_cache_state(0, 0, 0, 0), "reused");
+    EXPECT_EQ(kernel_cache_state(1, 1, 0, 0), "compiled");
+    EXPECT_EQ(kernel_cache_state(2, 1, 0, 1), "compiled");     // one compile is enough
+    EXPECT_EQ(kernel_cache_state(2, 0, 0, 2), "program_cache");
+    EXPECT_EQ(kernel_cache_state(1, 0, 1, 0), "driver_cache");
+    EXPECT_EQ(kernel_cache_state(2, 0, 1, 1), "driver_cache"); // every build from a cache
+    EXPECT_EQ(kernel_cache_state(2, 0, 0, 1), "built");        // one the probe could not tell
+    EXPECT_EQ(kernel_cache_state(1, 0, 0, 0), "built");
 }
 
 } // namespace

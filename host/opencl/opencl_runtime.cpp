@@ -1,7 +1,10 @@
 #include "host/opencl/opencl_runtime.h"
 
+#include <algorithm>
 #include <chrono>
 #include <set>
+
+#include <unistd.h> // environ
 
 #include "host/opencl/driver_cache.h"
 #include "host/opencl/kernel_sources.h"
@@ -80,6 +83,29 @@ int default_device(const std::vector<DeviceInfo>& devices, std::string* why)
     return devices.empty() ? -1 : 0;
 }
 
+namespace {
+
+// PoCL's environment variables that can change what it compiles (POCL_EXTRA_BUILD_FLAGS,
+// POCL_WORK_GROUP_METHOD, ...), as "NAME=value" lines, for the program cache's key: all of
+// them but the cache's own folder and switch. Extra ones only cost a miss.
+std::string driver_environment()
+{
+    std::vector<std::string> found;
+    for (char** e = environ; e && *e; ++e) {
+        const std::string entry = *e;
+        if (entry.rfind("POCL_", 0) == 0 && entry.rfind("POCL_CACHE_DIR=", 0) != 0 &&
+            entry.rfind("POCL_KERNEL_CACHE=", 0) != 0)
+            found.push_back(entry);
+    }
+    std::sort(found.begin(), found.end());
+    std::string out;
+    for (const std::string& f : found)
+        out += " | " + f;
+    return out;
+}
+
+} // namespace
+
 OpenClRuntime::OpenClRuntime(int index)
 {
     std::vector<DeviceInfo> devices = list_devices();
@@ -94,7 +120,8 @@ OpenClRuntime::OpenClRuntime(int index)
     info_ = devices[index];
     const cl::Platform platform(info_.device.getInfo<CL_DEVICE_PLATFORM>());
     driver_ = info_.platform + " | " + platform.getInfo<CL_PLATFORM_VERSION>() + " | " + info_.name + " | " +
-              info_.device.getInfo<CL_DEVICE_VERSION>() + " | " + info_.device.getInfo<CL_DRIVER_VERSION>();
+              info_.device.getInfo<CL_DEVICE_VERSION>() + " | " + info_.device.getInfo<CL_DRIVER_VERSION>() +
+              driver_environment();
     cl_call("creating a context", [&] { context_ = cl::Context(info_.device); return 0; });
     cl_call("creating a command queue", [&] {
         queue_ = cl::CommandQueue(context_, info_.device, CL_QUEUE_PROFILING_ENABLE);
@@ -116,7 +143,7 @@ cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& ker
             ++binary_hits_;
         } else {
             program = from_source(file, source, options);
-            program_cache_.store(cache_key, program->getInfo<CL_PROGRAM_BINARIES>().at(0));
+            keep_binary(*program, cache_key);
         }
         build_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                                 start).count();
@@ -137,6 +164,19 @@ std::optional<cl::Program> OpenClRuntime::from_binary(const std::string& cache_k
         return program;
     } catch (const cl::Error&) {
         return std::nullopt; // a binary this driver no longer takes: build from source
+    }
+}
+
+void OpenClRuntime::keep_binary(const cl::Program& program, const std::string& cache_key)
+{
+    if (!program_cache_.on())
+        return; // asking for the binary costs PoCL a compilation for any work-group size
+    try {
+        const std::vector<std::vector<unsigned char>> binaries = program.getInfo<CL_PROGRAM_BINARIES>();
+        if (binaries.size() == 1)
+            program_cache_.store(cache_key, binaries[0]);
+    } catch (const cl::Error&) {
+        // A driver that gives no binary: the next process builds from source again.
     }
 }
 

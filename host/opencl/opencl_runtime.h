@@ -68,6 +68,9 @@ private:
     // The program of `cache_key` from the program cache, or nothing (no entry, or a
     // binary the driver refuses).
     std::optional<cl::Program> from_binary(const std::string& cache_key, const std::string& options);
+    // Stores the program's binary in the program cache, when the cache is on and the
+    // driver gives one.
+    void keep_binary(const cl::Program& program, const std::string& cache_key);
     // The program built from source; throws DeviceError with the build log.
     cl::Program from_source(const std::string& file, const std::string& source, const std::string& options);
 

@@ -66,14 +66,20 @@ std::optional<std::vector<unsigned char>> ProgramCache::find(const std::string& 
 {
     if (!on())
         return std::nullopt;
-    std::ifstream in(entry(key), std::ios::binary);
+    const std::filesystem::path file = entry(key);
+    std::error_code ec;
+    const uintmax_t file_bytes = std::filesystem::file_size(file, ec);
+    std::ifstream in(file, std::ios::binary);
     std::string header;
-    if (!in || !std::getline(in, header))
+    if (ec || !in || !std::getline(in, header) || header.size() > 128)
         return std::nullopt;
     std::istringstream fields(header.substr(std::min(header.size(), std::strlen(kMagic))));
     size_t key_bytes = 0, binary_bytes = 0;
     uint64_t checksum = 0;
-    if (header.rfind(kMagic, 0) != 0 || !(fields >> key_bytes >> binary_bytes >> checksum) || key_bytes != key.size())
+    // The sizes must add up to the file's before anything is allocated for them.
+    if (header.rfind(kMagic, 0) != 0 || !(fields >> key_bytes >> binary_bytes >> checksum) ||
+        key_bytes != key.size() || binary_bytes > file_bytes ||
+        header.size() + 1 + key_bytes + binary_bytes != file_bytes)
         return std::nullopt;
     std::string stored(key_bytes, '\0');
     std::vector<unsigned char> binary(binary_bytes);
@@ -93,7 +99,10 @@ bool ProgramCache::store(const std::string& key, const std::vector<unsigned char
     std::filesystem::create_directories(folder_, ec);
     const std::filesystem::path file = entry(key);
     std::filesystem::path temporary = file;
-    temporary += ".tmp." + std::to_string(getpid()) + "." + std::to_string(serial++);
+    // Unique among the processes of every machine sharing the folder (a home on NFS).
+    char host[256] = "host";
+    gethostname(host, sizeof host - 1);
+    temporary += ".tmp." + std::string(host) + "." + std::to_string(getpid()) + "." + std::to_string(serial++);
     {
         std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
         out << kMagic << ' ' << key.size() << ' ' << binary.size() << ' ' << fnv1a(binary) << '\n';
