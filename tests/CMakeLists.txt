@@ -49,10 +49,10 @@ foreach(tier ${CLSHADE_TEST_TIERS})
         add_dependencies(${tier}_tests clshade-glref)
       endif()
     endif()
-    # The tests keep their program cache (host/opencl/program_cache.h) in the build
-    # folder, not the user's.
-    gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier}
-                         ENVIRONMENT "CLSHADE_CACHE_DIR=${CMAKE_BINARY_DIR}/test-program-cache")
+    # The tests share PoCL's kernel cache and clshade's program cache with every other
+    # run of this user (both keyed by everything a program depends on), so the sanitizer
+    # build's tests find the programs the release build's tests kept.
+    gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
   endif()
 endforeach()
 
