@@ -441,20 +441,29 @@ double cpu_ms_children()
     return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
 }
 
-void render_cases(Bench& b, int runs)
+// The bunny scene of the render and encode groups (bench/glref/scenes/bunny.json) at
+// 1920x1080; false, with a skipped row of `group`, when it cannot be read.
+constexpr const char* kBunnyScene = "bench/glref/scenes/bunny.json";
+bool bunny_1080p(Bench& b, const char* group, Scene& scene)
 {
-    const std::filesystem::path scene_file =
-        std::filesystem::path(CLSHADE_SOURCE_DIR) / "bench/glref/scenes/bunny.json";
-    Scene scene;
     try {
-        scene = load_scene(scene_file);
+        scene = load_scene(std::filesystem::path(CLSHADE_SOURCE_DIR) / kBunnyScene);
     } catch (const InputError& e) {
         Row r;
-        r.group = "render", r.name = "bunny 1080p", r.note = std::string("skipped: ") + e.what();
+        r.group = group, r.name = "bunny 1080p", r.note = std::string("skipped: ") + e.what();
         b.add(r);
-        return;
+        return false;
     }
     scene.image.width = 1920, scene.image.height = 1080;
+    return true;
+}
+
+void render_cases(Bench& b, int runs)
+{
+    Scene scene;
+    if (!bunny_1080p(b, "render", scene))
+        return;
+    const std::filesystem::path scene_file = std::filesystem::path(CLSHADE_SOURCE_DIR) / kBunnyScene;
     Renderer renderer;
     RenderRequest request;
     RenderReport report;
@@ -613,15 +622,8 @@ void render_cases(Bench& b, int runs)
 void encode_cases(Bench& b, int runs)
 {
     Scene scene;
-    try {
-        scene = load_scene(std::filesystem::path(CLSHADE_SOURCE_DIR) / "bench/glref/scenes/bunny.json");
-    } catch (const InputError& e) {
-        Row r;
-        r.group = "encode", r.name = "bunny 1080p", r.note = std::string("skipped: ") + e.what();
-        b.add(r);
+    if (!bunny_1080p(b, "encode", scene))
         return;
-    }
-    scene.image.width = 1920, scene.image.height = 1080;
     Renderer renderer;
     RenderRequest request;
     RenderReport report;
