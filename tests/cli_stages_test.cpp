@@ -123,6 +123,40 @@ TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
         EXPECT_EQ(test::read_file(work / other), image) << other;
 }
 
+// The compiled work-group functions in a PoCL cache folder (one shared object each).
+size_t compiled_functions(const fs::path& pocl_cache)
+{
+    size_t n = 0;
+    for (const auto& e : fs::recursive_directory_iterator(pocl_cache))
+        n += e.path().extension() == ".so";
+    return n;
+}
+
+// PoCL builds each kernel for any work-group size when clshade keeps its binary and, unless
+// POCL_WORK_GROUP_SPECIALIZATION=0, again at the first launch for the launch's size. clshade
+// sets it (host/opencl/opencl_runtime.h): a cold render compiles its one kernel once, and a
+// user's own setting wins (two compilations).
+TEST(CliStages, ColdRenderCompilesItsKernelOnceUnlessTheUserAsksForSpecialization)
+{
+    const fs::path work = work_folder();
+    std::string platforms;
+    test::run_command("'" + std::string(test::clshade_binary()) + "' info", &platforms);
+    if (platforms.find("Portable Computing Language") == std::string::npos)
+        GTEST_SKIP() << "the count is of PoCL's cache folder";
+    for (const auto& [setting, expected] : {std::pair<std::string, size_t>{"", 1}, {"POCL_WORK_GROUP_SPECIALIZATION=1", 2}}) {
+        const fs::path pocl = work / "pocl-once", programs = work / "clshade-once";
+        for (const fs::path& folder : {pocl, programs}) {
+            fs::remove_all(folder);
+            fs::create_directories(folder);
+        }
+        const std::string env = setting + " POCL_CACHE_DIR='" + pocl.string() + "' POCL_KERNEL_CACHE=1 CLSHADE_CACHE_DIR='" +
+                                programs.string() + "'";
+        std::string out;
+        ASSERT_EQ(test::clshade_in(work, "render scene.json -o once.png", &out, env), 0) << out;
+        EXPECT_EQ(compiled_functions(pocl), expected) << "with \"" << setting << "\"";
+    }
+}
+
 // fast and small write the same pixels (read back through OpenImageIO, an independent
 // decoder); small's PNG is not larger.
 TEST(CliStages, BothCompressionsWriteTheSamePixels)

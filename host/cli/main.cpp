@@ -417,6 +417,7 @@ int main(int argc, char** argv)
 {
     using namespace clshade;
     process_clock(); // main()'s start, for --stats "stages"
+    apply_driver_settings(); // before the threads that may read the environment
     CLI::App app{"clshade: deferred shading with OpenCL kernels"};
     app.require_subcommand(1);
     CommonOptions render_options, shade_options;

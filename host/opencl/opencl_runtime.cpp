@@ -4,6 +4,7 @@
 #include <chrono>
 #include <set>
 
+#include <stdlib.h> // setenv
 #include <unistd.h> // environ
 
 #include "host/opencl/driver_cache.h"
@@ -106,8 +107,14 @@ std::string driver_environment()
 
 } // namespace
 
+void apply_driver_settings()
+{
+    setenv("POCL_WORK_GROUP_SPECIALIZATION", "0", /*overwrite=*/0);
+}
+
 OpenClRuntime::OpenClRuntime(int index)
 {
+    apply_driver_settings();
     std::vector<DeviceInfo> devices = list_devices();
     if (devices.empty())
         throw DeviceError("no OpenCL platform found: install one, e.g. `apt-get install "

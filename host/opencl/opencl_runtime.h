@@ -35,6 +35,15 @@ std::vector<DeviceInfo> list_devices();
 // `why` receives one line saying so.
 int default_device(const std::vector<DeviceInfo>& devices, std::string* why = nullptr);
 
+// The driver settings clshade chooses where the user has not set them, as environment
+// variables the driver reads: PoCL's POCL_WORK_GROUP_SPECIALIZATION=0. PoCL otherwise
+// compiles each program twice, once for any local size (the binary the program cache
+// keeps) and again at the first launch for that launch's local size; each work-item of
+// the shading kernels shades a chunk of pixels on its own, so the second build makes them
+// no faster (bench/README.md) and costs about 0.7 s of every cold start. OpenClRuntime's
+// constructor calls it; call it earlier where other threads may read the environment.
+void apply_driver_settings();
+
 // The name of an OpenCL error code ("CL_OUT_OF_RESOURCES").
 const char* cl_error_name(cl_int code);
 
