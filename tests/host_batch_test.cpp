@@ -113,6 +113,20 @@ TEST(BatchShards, ParseAndNameTheManifest)
     EXPECT_EQ(manifest_name(3, 8), "manifest-3-of-8.jsonl");
 }
 
+// `batch status` reads a folder's manifests by their names: only manifest_name's forms count.
+TEST(BatchShards, ManifestNamesGiveTheirShardCount)
+{
+    EXPECT_EQ(manifest_shard_count("manifest.jsonl"), 1);
+    EXPECT_EQ(manifest_shard_count("manifest-0-of-4.jsonl"), 4);
+    EXPECT_EQ(manifest_shard_count("manifest-11-of-12.jsonl"), 12);
+    EXPECT_EQ(manifest_shard_count("manifest-007-of-0012.jsonl"), 12);
+    for (const char* other : {"manifest.jsonl.tmp", "manifest-1-of-4.jsonl.tmp", "manifest-1-of-4.json", "manifest-1-of-0.jsonl",
+                              "manifest--1-of-4.jsonl", "manifest-+1-of-4.jsonl", "manifest-1-of--4.jsonl", "manifest-x-of-4.jsonl",
+                              "manifest-1-of-.jsonl", "manifest--of-4.jsonl", "manifest-1-4.jsonl", "copy of manifest.jsonl",
+                              "manifest-1-of-99999999999999999999.jsonl", "", "manifest-1-of-4"})
+        EXPECT_EQ(manifest_shard_count(other), 0) << other;
+}
+
 TEST(BatchProgress, DurationsAndLogLines)
 {
     EXPECT_EQ(format_duration(0), "0:00");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <condition_variable>
 #include <csignal>
@@ -551,6 +552,32 @@ std::string manifest_name(int shard_index, int shard_count)
     if (shard_count <= 1)
         return "manifest.jsonl";
     return "manifest-" + std::to_string(shard_index) + "-of-" + std::to_string(shard_count) + ".jsonl";
+}
+
+int manifest_shard_count(std::string_view name)
+{
+    if (name == "manifest.jsonl")
+        return 1;
+    // The decimal number at the front of `rest`, which it then leaves; -1 without one.
+    const auto number = [](std::string_view& rest) {
+        int value = -1;
+        const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), value);
+        if (ec != std::errc() || rest.empty() || rest.front() < '0' || rest.front() > '9')
+            return -1;
+        rest.remove_prefix(static_cast<size_t>(end - rest.data()));
+        return value;
+    };
+    const auto take = [](std::string_view& rest, std::string_view word) {
+        if (rest.substr(0, word.size()) != word)
+            return false;
+        rest.remove_prefix(word.size());
+        return true;
+    };
+    std::string_view rest = name;
+    if (!take(rest, "manifest-") || number(rest) < 0 || !take(rest, "-of-"))
+        return 0;
+    const int count = number(rest);
+    return count > 0 && rest == ".jsonl" ? count : 0;
 }
 
 // A job of this shard that still has to run, and where its geometry's group starts.

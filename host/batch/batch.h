@@ -41,6 +41,7 @@
 #include <filesystem>
 #include <istream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -85,6 +86,10 @@ void parse_shard(const std::string& text, int& index, int& count);
 
 // The manifest's file name for a shard: manifest.jsonl, or manifest-I-of-N.jsonl.
 std::string manifest_name(int shard_index, int shard_count);
+
+// manifest_name's inverse: the shard count a manifest's file name says (1 for
+// manifest.jsonl, N for manifest-I-of-N.jsonl with decimal I and N), or 0 for any other name.
+int manifest_shard_count(std::string_view file_name);
 
 struct BatchOptions {
     std::filesystem::path jobs_file;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -39,17 +38,13 @@ BatchStatus batch_status(const JobFile& jobs, const std::filesystem::path& out_d
         throw input_error("-o: \"", out_dir.string(), "\": not a folder, expected the output folder of a batch");
 
     // The names run_batch gives its manifests (manifest_name), not temporaries or copies.
-    const std::regex shard_name(R"(manifest-(\d+)-of-(\d+)\.jsonl)");
     std::set<int> shard_counts;
     for (const auto& entry : std::filesystem::directory_iterator(out_dir, ec)) {
         const std::string name = entry.path().filename().string();
-        std::smatch m;
-        if (name == "manifest.jsonl")
-            shard_counts.insert(1);
-        else if (std::regex_match(name, m, shard_name))
-            shard_counts.insert(std::stoi(m[2].str()));
-        else
+        const int count = manifest_shard_count(name);
+        if (count == 0)
             continue;
+        shard_counts.insert(count);
         status.manifests.push_back(name);
     }
     if (ec)

@@ -1,8 +1,9 @@
 #include "host/opencl/kernel_sources.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "host/common/errors.h"
@@ -27,21 +28,38 @@ std::string read_kernel_file(std::string_view name)
     return std::string(text);
 }
 
+// The header of a line `#include "x.h"` (x of letters, digits and underscores; blanks may
+// follow), else empty.
+std::string_view included_header(std::string_view line)
+{
+    constexpr std::string_view start = "#include \"";
+    if (line.substr(0, start.size()) != start)
+        return {};
+    const std::string_view rest = line.substr(start.size());
+    const size_t quote = rest.find('"');
+    if (quote == std::string_view::npos || rest.find_first_not_of(" \t\r", quote + 1) != std::string_view::npos)
+        return {};
+    const std::string_view header = rest.substr(0, quote);
+    const bool word = header.size() > 2 && header.substr(header.size() - 2) == ".h" &&
+                      std::all_of(header.begin(), header.end() - 2, [](char c) {
+                          return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                      });
+    return word ? header : std::string_view();
+}
+
 // Appends kernels/`name` with each `#include "x.h"` line replaced by x.h's own expansion
 // between #line markers (headers that include headers nest; their include guards keep a
 // header included twice to one copy).
 void append_expanded(std::string_view name, std::ostringstream& out)
 {
-    static const std::regex include_line(R"re(^#include "([A-Za-z0-9_]+\.h)"\s*$)re");
     std::istringstream in(read_kernel_file(name));
     out << "#line 1 \"kernels/" << name << "\"\n";
     std::string line;
     int number = 0;
     while (std::getline(in, line)) {
         ++number;
-        std::smatch match;
-        if (std::regex_match(line, match, include_line)) {
-            append_expanded(match[1].str(), out);
+        if (const std::string_view header = included_header(line); !header.empty()) {
+            append_expanded(header, out);
             out << "\n#line " << number + 1 << " \"kernels/" << name << "\"\n";
         } else {
             out << line << '\n';
