@@ -14,7 +14,9 @@ cd "$(dirname "$0")"
 
 # Debian 12 packages clshade builds and tests with.
 packages=(
-  cmake g++ make pkg-config
+  # Ninja: on 2 cores the build takes about 30 % less time than with Unix Makefiles,
+  # whose targets wait for each other's links (README, "How long").
+  cmake ninja-build g++ pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libglm-dev libopenmesh-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev
   # Rendered images are encoded without OpenImageIO: PNG through ISA-L's igzip and
@@ -44,7 +46,7 @@ install_packages() {
 }
 
 build() {
-  cmake --preset release > build-configure.log || { cat build-configure.log; exit 1; }
+  sh tools/configure_preset.sh release
   cmake --build build -j"$(nproc)"
 }
 

@@ -131,7 +131,7 @@ if [ "${1:-}" = --explore ]; then
   shift
 fi
 TARGETS=${*:-$ALL}
-(cd "$ROOT" && cmake --preset sanitize >/dev/null)
+sh "$ROOT/tools/configure_preset.sh" sanitize
 # shellcheck disable=SC2086
 cmake --build "$BUILD" -j"$JOBS" --target $TARGETS
 

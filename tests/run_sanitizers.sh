@@ -26,7 +26,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=$ROOT/build-sanitize
 JOBS=${CLSHADE_ASAN_JOBS:-2}
 
-(cd "$ROOT" && cmake --preset sanitize >/dev/null)
+sh "$ROOT/tools/configure_preset.sh" sanitize
 cmake --build "$BUILD" -j"$JOBS"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
