@@ -35,6 +35,14 @@ fs::path work_folder()
     return work;
 }
 
+// Whether clshade's device is PoCL's (the cache tests read PoCL's cache folder).
+bool runs_on_pocl()
+{
+    std::string platforms;
+    test::run_command("'" + std::string(test::clshade_binary()) + "' info", &platforms);
+    return platforms.find("Portable Computing Language") != std::string::npos;
+}
+
 
 
 TEST(CliStages, StatsGiveEveryStageOfARender)
@@ -79,9 +87,7 @@ TEST(CliStages, ShadeStatsGiveTheGBufferFile)
 TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
 {
     const fs::path work = work_folder();
-    std::string platforms;
-    test::run_command("'" + std::string(test::clshade_binary()) + "' info", &platforms);
-    if (platforms.find("Portable Computing Language") == std::string::npos)
+    if (!runs_on_pocl())
         GTEST_SKIP() << "the cache probe knows PoCL only";
     const fs::path pocl = work / "pocl-cache", programs = work / "clshade-cache";
     for (const fs::path& folder : {pocl, programs}) {
@@ -139,11 +145,9 @@ size_t compiled_functions(const fs::path& pocl_cache)
 TEST(CliStages, ColdRenderCompilesItsKernelOnceUnlessTheUserAsksForSpecialization)
 {
     const fs::path work = work_folder();
-    std::string platforms;
-    test::run_command("'" + std::string(test::clshade_binary()) + "' info", &platforms);
-    if (platforms.find("Portable Computing Language") == std::string::npos)
+    if (!runs_on_pocl())
         GTEST_SKIP() << "the count is of PoCL's cache folder";
-    for (const auto& [setting, expected] : {std::pair<std::string, size_t>{"", 1}, {"POCL_WORK_GROUP_SPECIALIZATION=1", 2}}) {
+    for (const auto& [setting, expected] : {std::pair<std::string, size_t>{"env -u POCL_WORK_GROUP_SPECIALIZATION", 1}, {"POCL_WORK_GROUP_SPECIALIZATION=1", 2}}) {
         const fs::path pocl = work / "pocl-once", programs = work / "clshade-once";
         for (const fs::path& folder : {pocl, programs}) {
             fs::remove_all(folder);

@@ -120,6 +120,8 @@ TEST(BatchShards, ManifestNamesGiveTheirShardCount)
     EXPECT_EQ(manifest_shard_count("manifest-0-of-4.jsonl"), 4);
     EXPECT_EQ(manifest_shard_count("manifest-11-of-12.jsonl"), 12);
     EXPECT_EQ(manifest_shard_count("manifest-007-of-0012.jsonl"), 12);
+    for (const auto& [i, n] : {std::pair{0, 1}, {0, 2}, {5, 6}, {99, 100}})
+        EXPECT_EQ(manifest_shard_count(manifest_name(i, n)), n) << i << "/" << n;
     for (const char* other : {"manifest.jsonl.tmp", "manifest-1-of-4.jsonl.tmp", "manifest-1-of-4.json", "manifest-1-of-0.jsonl",
                               "manifest--1-of-4.jsonl", "manifest-+1-of-4.jsonl", "manifest-1-of--4.jsonl", "manifest-x-of-4.jsonl",
                               "manifest-1-of-.jsonl", "manifest--of-4.jsonl", "manifest-1-4.jsonl", "copy of manifest.jsonl",

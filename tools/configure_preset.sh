@@ -10,21 +10,25 @@
 set -eu
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-PRESET=$1
+PRESET=${1:-}
+# The presets' binaryDir (CMakePresets.json).
 case "$PRESET" in
   release) DIR=$ROOT/build ;;
   sanitize) DIR=$ROOT/build-sanitize ;;
   *) echo "tools/configure_preset.sh: got \"$PRESET\", expected release or sanitize" >&2; exit 2 ;;
 esac
+if ! command -v ninja >/dev/null 2>&1; then
+  echo "tools/configure_preset.sh: the presets build with Ninja, which is not installed (apt-get install ninja-build)" >&2
+  exit 1
+fi
 
 if [ -f "$DIR/CMakeCache.txt" ] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$DIR/CMakeCache.txt"; then
   echo "tools/configure_preset.sh: $DIR was made by another generator; clearing its CMake cache for Ninja"
   rm -rf "$DIR/CMakeCache.txt" "$DIR/CMakeFiles"
 fi
 LOG=$(mktemp)
+trap 'rm -f "$LOG"' EXIT
 if ! (cd "$ROOT" && cmake --preset "$PRESET") >"$LOG" 2>&1; then
   cat "$LOG"
-  rm -f "$LOG"
   exit 1
 fi
-rm -f "$LOG"

@@ -2,7 +2,7 @@
 # GLSL lighting model, used to check clshade's images and to time llvmpipe.
 #
 # Built by the top-level project through add_subdirectory(bench/glref), or on its own:
-#   cmake -S bench/glref -B /tmp/glref-build && cmake --build /tmp/glref-build
+#   cmake -G Ninja -S bench/glref -B /tmp/glref-build && cmake --build /tmp/glref-build
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   cmake_minimum_required(VERSION 3.25)
   project(clshade_glref LANGUAGES CXX)

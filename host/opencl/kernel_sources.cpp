@@ -37,7 +37,7 @@ std::string_view included_header(std::string_view line)
         return {};
     const std::string_view rest = line.substr(start.size());
     const size_t quote = rest.find('"');
-    if (quote == std::string_view::npos || rest.find_first_not_of(" \t\r", quote + 1) != std::string_view::npos)
+    if (quote == std::string_view::npos || rest.find_first_not_of(" \t\r\v\f", quote + 1) != std::string_view::npos)
         return {};
     const std::string_view header = rest.substr(0, quote);
     const bool word = header.size() > 2 && header.substr(header.size() - 2) == ".h" &&

@@ -40,7 +40,8 @@ int default_device(const std::vector<DeviceInfo>& devices, std::string* why = nu
 // compiles each program twice, once for any local size (the binary the program cache
 // keeps) and again at the first launch for that launch's local size; each work-item of
 // the shading kernels shades a chunk of pixels on its own, so the second build makes them
-// no faster (bench/README.md) and costs about 0.7 s of every cold start. OpenClRuntime's
+// no faster (bench/README.md) and costs 0.8 s of a cold start (the demo scene: 3.70 s
+// with it, 2.61 s without). OpenClRuntime's
 // constructor calls it; call it earlier where other threads may read the environment.
 void apply_driver_settings();
 

@@ -19,8 +19,9 @@ namespace clshade {
 
 struct SceneTextures; // host/texture/texture.h
 
-// The OpenCL local size of clshade's kernels (the benchmarks try others). Fixed: every new
-// local size costs PoCL a compile at the first launch.
+// The OpenCL local size of clshade's kernels (the benchmarks try others). Fixed: with
+// PoCL's work-group specialization on (POCL_WORK_GROUP_SPECIALIZATION=1, not clshade's
+// default: apply_driver_settings), every new local size costs a compile at the first launch.
 inline constexpr size_t kLocalSize = 8;
 
 // What shade_pixels reads. Every pointer and reference must stay valid until the launch
