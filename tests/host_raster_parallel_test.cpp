@@ -70,10 +70,13 @@ TEST(HostRasterParallel, OneAndSeveralThreadsGiveIdenticalGBuffers)
         EXPECT_GT(s1.triangles_clipped, 0u);
         for (int threads : {2, 3, 5}) {
             GBuffer many;
-            many.allocate(333, 211, barycentrics, size_t(1) << 30);
-            // Start from garbage: the rasterizer must overwrite every pixel of every plane.
-            std::fill(many.px.begin(), many.px.end(), 7.0f);
-            std::fill(many.material.begin(), many.material.end(), 3u);
+            many.allocate(333, 211, barycentrics, size_t(1) << 30, false, PlaneFill::Unwritten);
+            // Start from garbage: the rasterizer must overwrite every pixel of every plane
+            // (what PlaneFill::Unwritten relies on).
+            for (auto* plane : {&many.px, &many.py, &many.pz, &many.nx, &many.ny, &many.nz, &many.u, &many.v, &many.b1, &many.b2})
+                std::fill(plane->begin(), plane->end(), 7.0f);
+            for (auto* plane : {&many.material, &many.triangle})
+                std::fill(plane->begin(), plane->end(), 3u);
             const RasterStats sn = rasterize(mesh, projection, many, threads);
             EXPECT_EQ(sn.pixels_covered, s1.pixels_covered) << threads << " threads";
             EXPECT_EQ(sn.triangles_clipped, s1.triangles_clipped) << threads << " threads";

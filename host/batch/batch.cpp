@@ -680,9 +680,9 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
                     geo = renderer.geometry(r.scene);
                 }
                 // Tangent planes where a material maps its surface (geometry gives the mesh
-                // tangents then).
+                // tangents then); unwritten, as the rasterizer writes every pixel.
                 raster->gbuffer.allocate(r.scene.image.width, r.scene.image.height, false, options.max_memory,
-                                         !geo.mesh.tangents.empty());
+                                         !geo.mesh.tangents.empty(), PlaneFill::Unwritten);
                 rasterize(geo.mesh, geo.to_clip, raster->gbuffer, 0, nullptr, &raster->coverage);
                 raster->view = geo.view;
                 raster->triangles = geo.mesh.triangle_count();

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include <sys/mman.h>
@@ -48,5 +49,35 @@ struct AlignedAllocator {
 
 template <typename T>
 using AlignedVector = std::vector<T, AlignedAllocator<T>>;
+
+// AlignedAllocator whose value-initialisation writes nothing (resize() leaves new
+// elements as the memory had them): for planes whose producer writes every element before
+// anything reads one, so that a new plane's pages are not written twice, once by the
+// system zeroing them at the first touch and again by resize().
+template <typename T>
+struct UnwrittenAlignedAllocator : AlignedAllocator<T> {
+    template <typename U>
+    struct rebind {
+        using other = UnwrittenAlignedAllocator<U>;
+    };
+    UnwrittenAlignedAllocator() = default;
+    template <typename U>
+    UnwrittenAlignedAllocator(const UnwrittenAlignedAllocator<U>&) noexcept {}
+
+    template <typename U>
+    void construct(U* p) noexcept
+    {
+        ::new (static_cast<void*>(p)) U; // default-initialised: no write for numbers
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+// A G-buffer plane: page-aligned, and resizable without writing (GBuffer::allocate).
+template <typename T>
+using PlaneVector = std::vector<T, UnwrittenAlignedAllocator<T>>;
 
 } // namespace clshade

@@ -21,7 +21,7 @@ size_t GBuffer::bytes_for(int width, int height, bool with_barycentrics, bool wi
     return static_cast<size_t>(padded_stride(width)) * static_cast<size_t>(height) * planes * 4;
 }
 
-void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, bool with_tangents)
+void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, bool with_tangents, PlaneFill fill)
 {
     CLS_CHECK(w > 0 && h > 0);
     size_t bytes = bytes_for(w, h, with_barycentrics, with_tangents);
@@ -33,11 +33,11 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, b
     height = h;
     stride = padded_stride(w);
     size_t n = plane_size();
-    // A new G-buffer's pages are touched first here: spread over the cores, a plane each
-    // (the kernel zeroes a page at its first touch, on the touching thread), into huge
+    // Filled, a new G-buffer's pages are touched first here: spread over the cores, a plane
+    // each (the kernel zeroes a page at its first touch, on the touching thread), into huge
     // pages where the allocator got them (host/common/aligned.h).
-    std::vector<AlignedVector<float>*> floats = {&px, &py, &pz, &nx, &ny, &nz, &u, &v};
-    std::vector<AlignedVector<uint32_t>*> words = {&material};
+    std::vector<PlaneVector<float>*> floats = {&px, &py, &pz, &nx, &ny, &nz, &u, &v};
+    std::vector<PlaneVector<uint32_t>*> words = {&material};
     if (with_barycentrics) {
         floats.push_back(&b1);
         floats.push_back(&b2);
@@ -47,11 +47,18 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, b
         b1.clear();
         b2.clear();
     }
-    for (AlignedVector<float>* t : {&tx, &ty, &tz, &tw}) {
+    for (PlaneVector<float>* t : {&tx, &ty, &tz, &tw}) {
         if (with_tangents)
             floats.push_back(t);
         else
             t->clear();
+    }
+    if (fill == PlaneFill::Unwritten) {
+        for (PlaneVector<float>* plane : floats)
+            plane->resize(n);
+        for (PlaneVector<uint32_t>* plane : words)
+            plane->resize(n);
+        return;
     }
     const int planes = static_cast<int>(floats.size() + words.size());
     const int threads = std::min(worker_threads(), planes);

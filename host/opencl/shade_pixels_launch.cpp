@@ -33,7 +33,7 @@ cl::Buffer in_place_or_padded(cl::Context& context, const std::vector<uint32_t>&
 void gbuffer_planes(cl::Context& context, const GBuffer& g, std::vector<cl::Buffer>& out)
 {
     const size_t plane = g.plane_size() * sizeof(float);
-    for (const AlignedVector<float>* p : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz})
+    for (const PlaneVector<float>* p : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz})
         out.push_back(in_place(context, p->data(), plane));
     out.push_back(in_place(context, g.material.data(), plane));
 }
@@ -99,7 +99,7 @@ ShadePixelsLaunch::ShadePixelsLaunch(OpenClRuntime& runtime, cl::Kernel& kernel,
     if (mapping) {
         // Surface mapping: the tangent planes and the materials' mappings.
         CLS_CHECK(g.has_tangents());
-        for (const AlignedVector<float>* p : {&g.tx, &g.ty, &g.tz, &g.tw}) {
+        for (const PlaneVector<float>* p : {&g.tx, &g.ty, &g.tz, &g.tw}) {
             keep_.push_back(in_place(ctx, p->data(), plane));
             kernel.setArg(arg++, keep_.back());
         }

@@ -237,8 +237,9 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     report.triangles = geo.mesh.triangle_count();
 
     const auto raster_start = Clock::now();
-    // The G-buffer of the last render is kept and reused at the same size (the rasterizer
-    // writes every pixel of every plane): a new one costs a page fault per 4 KiB.
+    // The G-buffer of the last render is kept and reused at the same size, and a new one is
+    // left unwritten (the rasterizer writes every pixel of every plane): its pages are
+    // touched once, by the rasterizer.
     // Tangent planes only where the per-pixel path maps surfaces (Gouraud ignores mapping).
     const bool barycentrics = mode != ShadingMode::Pixel;
     const bool tangents = !geo.mesh.tangents.empty() && mode != ShadingMode::Vertex;
@@ -247,7 +248,8 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
         gbuffer.has_barycentrics() != barycentrics || gbuffer.has_tangents() != tangents ||
         GBuffer::bytes_for(gbuffer.width, gbuffer.height, barycentrics, tangents) > request.max_memory) {
         gbuffer = GBuffer(); // the old planes go first: peak memory is one G-buffer
-        gbuffer.allocate(scene.image.width, scene.image.height, barycentrics, request.max_memory, tangents);
+        gbuffer.allocate(scene.image.width, scene.image.height, barycentrics, request.max_memory, tangents,
+                         PlaneFill::Unwritten);
     }
     ShadingInputs inputs = make_shading_inputs(scene, geo.view);
     inputs.textures = textures;
