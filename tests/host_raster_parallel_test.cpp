@@ -58,6 +58,12 @@ size_t differing(const Plane& a, const Plane& b)
     return n;
 }
 
+// The planes of `g` (those it has), for bit-for-bit comparisons and garbage fills.
+std::vector<PlaneVector<float>*> float_planes(GBuffer& g)
+{
+    return {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u, &g.v, &g.b1, &g.b2, &g.tx, &g.ty, &g.tz, &g.tw};
+}
+
 TEST(HostRasterParallel, OneAndSeveralThreadsGiveIdenticalGBuffers)
 {
     const RasterMesh mesh = scene();
@@ -73,7 +79,7 @@ TEST(HostRasterParallel, OneAndSeveralThreadsGiveIdenticalGBuffers)
             many.allocate(333, 211, barycentrics, size_t(1) << 30, false, PlaneFill::Unwritten);
             // Start from garbage: the rasterizer must overwrite every pixel of every plane
             // (what PlaneFill::Unwritten relies on).
-            for (auto* plane : {&many.px, &many.py, &many.pz, &many.nx, &many.ny, &many.nz, &many.u, &many.v, &many.b1, &many.b2})
+            for (PlaneVector<float>* plane : float_planes(many))
                 std::fill(plane->begin(), plane->end(), 7.0f);
             for (auto* plane : {&many.material, &many.triangle})
                 std::fill(plane->begin(), plane->end(), 3u);
@@ -92,6 +98,40 @@ TEST(HostRasterParallel, OneAndSeveralThreadsGiveIdenticalGBuffers)
             }
         }
     }
+}
+
+// rasterize() writes every element of every plane, which PlaneFill::Unwritten relies on:
+// planes that start from garbage end as those of a filled G-buffer, for sizes that are and
+// are not multiples of a tile (64) or of a chunk (16), with tangent and barycentric planes,
+// and for a mesh with no triangle.
+TEST(HostRasterParallel, EveryElementOfEveryPlaneIsWritten)
+{
+    RasterMesh mesh = scene();
+    mesh.tangents.assign(mesh.positions.size(), glm::vec4(0.6f, -0.8f, 0.0f, -1.0f));
+    const RasterMesh empty;
+    for (const RasterMesh* m : {static_cast<const RasterMesh*>(&mesh), &empty})
+        for (auto [w, h] : {std::pair{64, 64}, {15, 1}, {130, 70}, {333, 211}})
+            for (bool barycentrics : {false, true}) {
+                const bool tangents = m == &mesh;
+                const glm::dmat4 projection = glm::perspective(glm::radians(50.0), double(w) / h, 0.1, 100.0);
+                GBuffer filled, garbage;
+                filled.allocate(w, h, barycentrics, size_t(1) << 30, tangents);
+                garbage.allocate(w, h, barycentrics, size_t(1) << 30, tangents, PlaneFill::Unwritten);
+                for (PlaneVector<float>* plane : float_planes(garbage))
+                    std::fill(plane->begin(), plane->end(), -7.5f);
+                for (PlaneVector<uint32_t>* plane : {&garbage.material, &garbage.triangle})
+                    std::fill(plane->begin(), plane->end(), 5u);
+                rasterize(*m, projection, filled, 2);
+                rasterize(*m, projection, garbage, 2);
+                const std::string where = std::to_string(w) + "x" + std::to_string(h) + (m == &empty ? " empty" : "") +
+                                          (barycentrics ? " barycentrics" : "");
+                const std::vector<PlaneVector<float>*> a = float_planes(filled), b = float_planes(garbage);
+                for (size_t k = 0; k < a.size(); ++k)
+                    EXPECT_EQ(differing(*a[k], *b[k]), 0u) << where << ", float plane " << k;
+                EXPECT_EQ(differing(filled.material, garbage.material), 0u) << where;
+                EXPECT_EQ(differing(filled.triangle, garbage.triangle), 0u) << where;
+                EXPECT_EQ(garbage.tx.size(), tangents ? garbage.plane_size() : 0u) << where;
+            }
 }
 
 } // namespace

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -65,18 +66,20 @@ struct UnwrittenAlignedAllocator : AlignedAllocator<T> {
     UnwrittenAlignedAllocator(const UnwrittenAlignedAllocator<U>&) noexcept {}
 
     template <typename U>
-    void construct(U* p) noexcept
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>)
     {
         ::new (static_cast<void*>(p)) U; // default-initialised: no write for numbers
     }
     template <typename U, typename... Args>
-    void construct(U* p, Args&&... args)
+    void construct(U* p, Args&&... args) noexcept(std::is_nothrow_constructible_v<U, Args...>)
     {
         ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
     }
 };
 
-// A G-buffer plane: page-aligned, and resizable without writing (GBuffer::allocate).
+// A G-buffer plane: page-aligned, and resizable without writing (GBuffer::allocate):
+// `PlaneVector<float> v(n)` and `v.resize(n)` leave the new elements indeterminate, to be
+// written before they are read; `assign` and `resize(n, value)` write as usual.
 template <typename T>
 using PlaneVector = std::vector<T, UnwrittenAlignedAllocator<T>>;
 

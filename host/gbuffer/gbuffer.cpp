@@ -29,10 +29,10 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, b
         throw input_error("image size ", w, "x", h, ": the G-buffer would need ", bytes >> 20,
                           " MiB, more than the memory limit of ", max_bytes >> 20,
                           " MiB (--max-memory)");
-    width = w;
-    height = h;
-    stride = padded_stride(w);
-    size_t n = plane_size();
+    // The size is set once every plane has it: a failed allocation leaves a G-buffer that
+    // no caller takes for one of this size.
+    width = height = stride = 0;
+    const size_t n = static_cast<size_t>(padded_stride(w)) * static_cast<size_t>(h);
     // Filled, a new G-buffer's pages are touched first here: spread over the cores, a plane
     // each (the kernel zeroes a page at its first touch, on the touching thread), into huge
     // pages where the allocator got them (host/common/aligned.h).
@@ -54,22 +54,32 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, b
             t->clear();
     }
     if (fill == PlaneFill::Unwritten) {
+        // From empty planes, so that each allocation is n elements and nothing is copied.
+        const auto size = [n](auto* plane) {
+            if (plane->size() != n) {
+                *plane = {};
+                plane->resize(n);
+            }
+        };
         for (PlaneVector<float>* plane : floats)
-            plane->resize(n);
+            size(plane);
         for (PlaneVector<uint32_t>* plane : words)
-            plane->resize(n);
-        return;
+            size(plane);
+    } else {
+        const int planes = static_cast<int>(floats.size() + words.size());
+        const int threads = std::min(worker_threads(), planes);
+        run_parallel(threads, [&](int t) {
+            for (int k = t; k < planes; k += threads) {
+                if (k < static_cast<int>(floats.size()))
+                    floats[k]->assign(n, 0.0f);
+                else
+                    words[k - floats.size()]->assign(n, kNoMaterial);
+            }
+        });
     }
-    const int planes = static_cast<int>(floats.size() + words.size());
-    const int threads = std::min(worker_threads(), planes);
-    run_parallel(threads, [&](int t) {
-        for (int k = t; k < planes; k += threads) {
-            if (k < static_cast<int>(floats.size()))
-                floats[k]->assign(n, 0.0f);
-            else
-                words[k - floats.size()]->assign(n, kNoMaterial);
-        }
-    });
+    width = w;
+    height = h;
+    stride = padded_stride(w);
 }
 
 } // namespace clshade

@@ -61,7 +61,8 @@ struct RasterStats {
 };
 
 // Rasterizes `mesh` with `projection` (view space -> clip space) into `out`, which must be
-// allocated (its size is the viewport) and is overwritten; a G-buffer with tangent planes
+// allocated (its size is the viewport) and is overwritten, every element of every plane
+// (so it may be allocated with PlaneFill::Unwritten); a G-buffer with tangent planes
 // needs a mesh with tangents. `threads` workers (0: all
 // cores). `mask` may be null. `coverage`, when not null, receives the coverage index of
 // `out` (host/raster/coverage.h), built as the planes are written.
