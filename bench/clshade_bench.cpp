@@ -610,12 +610,6 @@ void render_cases(Bench& b, int runs)
     }
 }
 
-// ---- per-pixel against per-vertex: the tessellation sweep --------------------------------
-
-// The UV sphere of vertex_sweep_scene at rising tessellation, 1024x1024: per level a row for
-// each path (warm raster + shading); the per-vertex row's error is its difference from the
-// per-pixel image (whose own error against the double reference is about 3e-7), what
-// Gouraud shading loses. clshade-bench-vertex has the full sweep and real meshes.
 // The encoders on the bunny's 1080p frame, in this process (warm: the frame rendered
 // first): PNG from the RGBA8 image and EXR from the float one, each compression, median
 // wall time and CPU time (all threads) of the encoding alone, and the file's size.
@@ -657,6 +651,12 @@ void encode_cases(Bench& b, int runs)
         }
 }
 
+// ---- per-pixel against per-vertex: the tessellation sweep --------------------------------
+
+// The UV sphere of vertex_sweep_scene at rising tessellation, 1024x1024: per level a row for
+// each path (warm raster + shading); the per-vertex row's error is its difference from the
+// per-pixel image (whose own error against the double reference is about 3e-7), what
+// Gouraud shading loses. clshade-bench-vertex has the full sweep and real meshes.
 void vertex_cases(Bench& b, int runs, bool quick)
 {
     const std::string dir = make_temp_dir("clshade-bench-vertex");

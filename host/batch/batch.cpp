@@ -562,7 +562,7 @@ int manifest_shard_count(std::string_view name)
     const auto number = [](std::string_view& rest) {
         int value = -1;
         const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), value);
-        if (ec != std::errc() || rest.empty() || rest.front() < '0' || rest.front() > '9')
+        if (ec != std::errc() || rest.front() < '0' || rest.front() > '9') // no sign
             return -1;
         rest.remove_prefix(static_cast<size_t>(end - rest.data()));
         return value;

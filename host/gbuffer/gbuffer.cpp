@@ -33,9 +33,6 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, b
     // no caller takes for one of this size.
     width = height = stride = 0;
     const size_t n = static_cast<size_t>(padded_stride(w)) * static_cast<size_t>(h);
-    // Filled, a new G-buffer's pages are touched first here: spread over the cores, a plane
-    // each (the kernel zeroes a page at its first touch, on the touching thread), into huge
-    // pages where the allocator got them (host/common/aligned.h).
     std::vector<PlaneVector<float>*> floats = {&px, &py, &pz, &nx, &ny, &nz, &u, &v};
     std::vector<PlaneVector<uint32_t>*> words = {&material};
     if (with_barycentrics) {
@@ -66,6 +63,9 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, b
         for (PlaneVector<uint32_t>* plane : words)
             size(plane);
     } else {
+        // A new G-buffer's pages are touched first here: spread over the cores, a plane each
+        // (the kernel zeroes a page at its first touch, on the touching thread), into huge
+        // pages where the allocator got them (host/common/aligned.h).
         const int planes = static_cast<int>(floats.size() + words.size());
         const int threads = std::min(worker_threads(), planes);
         run_parallel(threads, [&](int t) {
