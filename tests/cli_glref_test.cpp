@@ -24,7 +24,6 @@ namespace {
 
 constexpr double kMinWithin = 0.999;
 constexpr double kMinWithinTextured = 0.995;
-constexpr double kMaxCoverageMismatch = 0.005;
 
 std::string mesh_path(const char* file) { return (source_dir() / "meshes" / file).string(); }
 

@@ -384,7 +384,7 @@ json base_scene()
             {"objects", {{{"mesh", "sphere.obj"}, {"material", "clay"}}}}};
 }
 
-fs::path work_folder()
+fs::path independent_work_folder()
 {
     const fs::path work = test::temp_dir() / "work";
     fs::create_directories(work);
@@ -399,7 +399,7 @@ fs::path work_folder()
 // Taking the matrix itself (no inverse transpose) moves 13.7 % of the pixels by > 2/255.
 TEST(IndependentModel, NonUniformScaleWithRotationShadesWithTheInverseTransposeNormal)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     json scene = base_scene();
     scene["image"]["width"] = 128;
     scene["image"]["height"] = 96;
@@ -441,7 +441,7 @@ class IndependentVariants : public ::testing::TestWithParam<VariantCase> {};
 
 TEST_P(IndependentVariants, ImageMatchesTheModel)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     json scene = base_scene();
     GetParam().edit(scene);
     const Rendered r = render(work, scene);
@@ -538,7 +538,7 @@ INSTANTIATE_TEST_SUITE_P(EveryKernelShortcut, IndependentVariants, ::testing::Va
 // transforming the direction as a point (with the view's translation) shows.
 TEST(IndependentModel, WorldSpacePointAndDirectionalLightsFollowTheViewMatrix)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     for (const char* which : {"point", "directional", "both"}) {
         SCOPED_TRACE(which);
         json scene = base_scene();
@@ -559,7 +559,7 @@ TEST(IndependentModel, WorldSpacePointAndDirectionalLightsFollowTheViewMatrix)
 // Ke + Ka * La.
 TEST(IndependentModel, RangeZeroesTheAttenuatedTermsAndKeepsTheAmbient)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     json scene = base_scene();
     scene["camera"] = camera({0, 0, 3});
     scene["objects"] = {{{"mesh", "quad.obj"}, {"material", "clay"}, {"transform", {{"scale", {1.5, 1, 1}}}}}};
@@ -604,7 +604,7 @@ TEST(IndependentModel, RangeZeroesTheAttenuatedTermsAndKeepsTheAmbient)
 // at most the cutoff), and never by the contribution of a light whose bound exceeds it.
 TEST(IndependentModel, LightCutoffErrorIsWithinTheCutoffPerSkippedLight)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     json scene = base_scene();
     scene["image"]["width"] = 128;
     scene["image"]["height"] = 96;
@@ -707,7 +707,7 @@ double ray_sphere(const glm::dvec3& dir, const glm::dvec3& c, double r)
 // and every G-buffer position, moved back to world space by that eye, lies on a sphere.
 TEST(IndependentModel, DefaultCameraFramesTheBoundingSphereWithATenPercentMargin)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     // Sphere 1: centre (0, 0, 0) radius 1; sphere 2: centre (2, 0, 0) radius 0.25. Box x in
     // [-1, 2.25], y and z in [-1, 1]: centre (0.625, 0, 0); the farthest vertices (-1, 0, 0)
     // and (2.25, 0, 0) at 1.625.
@@ -773,7 +773,7 @@ TEST(IndependentModel, DefaultCameraFramesTheBoundingSphereWithATenPercentMargin
 // (the first object). Each quad's coverage is its rectangle's pixel centres, by rays.
 TEST(IndependentModel, EqualDepthsKeepTheFirstDrawnTriangle)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     for (bool red_first : {true, false}) {
         SCOPED_TRACE(red_first ? "red first" : "blue first");
         json scene = base_scene();
@@ -823,7 +823,7 @@ TEST(IndependentModel, EqualDepthsKeepTheFirstDrawnTriangle)
 // range, by rays; positions lie on the plane.
 TEST(IndependentModel, GuardBandClipsTrianglesCrossingTheNearPlaneAndFarOutsideTheView)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     const int width = 160, height = 120;
     json scene = base_scene();
     scene["image"]["width"] = width;
@@ -877,7 +877,7 @@ TEST(IndependentModel, GuardBandClipsTrianglesCrossingTheNearPlaneAndFarOutsideT
 // and an ellipsoid.
 TEST(IndependentModel, GBufferExrChannelsHoldTheAnalyticPositionNormalAndUv)
 {
-    const fs::path work = work_folder();
+    const fs::path work = independent_work_folder();
     json scene = base_scene();
     scene["image"]["width"] = 128;
     scene["image"]["height"] = 96;

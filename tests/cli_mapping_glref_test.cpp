@@ -35,9 +35,10 @@
 namespace clshade::test {
 namespace {
 
+using test::read_rgba8;
+using test::Rgba8Pixels;
 namespace fs = std::filesystem;
 
-constexpr double kMaxCoverageMismatch = 0.005;
 constexpr double kMinWithinNormalBumpParallax = 0.995;
 constexpr double kMinWithinSearches = 0.99; // occlusion, relief
 constexpr double kNormalStrength = 0.02;    // of the normal map and, as bump_multiplier, of bump
@@ -131,33 +132,10 @@ void expect_agreement(const ImageAgreement& a, double min_within, size_t min_cov
     EXPECT_LE(a.fraction_coverage_mismatch(), kMaxCoverageMismatch);
 }
 
-// An 8-bit RGBA PNG's pixels, top row first.
-struct Rgba8 {
-    int width = 0, height = 0;
-    std::vector<uint8_t> p;
-    const uint8_t* at(int x, int y) const { return &p[(size_t(y) * width + x) * 4]; }
-};
-
-Rgba8 read_png(const fs::path& file)
-{
-    Rgba8 im;
-    auto in = OIIO::ImageInput::open(file.string());
-    if (!in) {
-        ADD_FAILURE() << "cannot read " << file << ": " << OIIO::geterror();
-        return im;
-    }
-    im.width = in->spec().width;
-    im.height = in->spec().height;
-    im.p.resize(size_t(im.width) * im.height * 4);
-    EXPECT_EQ(in->spec().nchannels, 4);
-    EXPECT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, im.p.data()));
-    return im;
-}
-
 // The 8-bit value of 0.1 + 0.5 * cos_nl, as the framebuffer rounds it.
 int expected_grey(double cos_nl) { return int(std::lround(255 * (0.1 + 0.5 * std::max(cos_nl, 0.0)))); }
 
-void expect_grey(const Rgba8& im, int x, int y, int expected, const std::string& what)
+void expect_grey(const Rgba8Pixels& im, int x, int y, int expected, const std::string& what)
 {
     const uint8_t* p = im.at(x, y);
     for (int c = 0; c < 3; ++c)
@@ -183,8 +161,9 @@ TEST(GlrefMapping, ConstantNormalMapGivesTheHandComputedShadeOnPlainAndMirroredU
     const std::string material = R"("mapping": "normal", "normal_map": )" + quoted(map);
     const int lit = expected_grey(1.4 / std::sqrt(2.0)), grazing = expected_grey(0.2 / std::sqrt(2.0));
 
-    const Rgba8 plain = read_png(render_glref(dir, "plain", frontal_scene(a.grid, material, "[1, 0, 1, 0]")));
-    const Rgba8 mirrored = read_png(render_glref(dir, "mirrored", frontal_scene(a.mirrored, material, "[1, 0, 1, 0]")));
+    const Rgba8Pixels plain = read_rgba8(render_glref(dir, "plain", frontal_scene(a.grid, material, "[1, 0, 1, 0]")));
+    const Rgba8Pixels mirrored =
+        read_rgba8(render_glref(dir, "mirrored", frontal_scene(a.mirrored, material, "[1, 0, 1, 0]")));
     ASSERT_EQ(plain.width, 200);
     ASSERT_EQ(mirrored.width, 200);
     for (int y : {40, 100, 160}) {
@@ -208,8 +187,8 @@ TEST(GlrefMapping, NormalMapYConventionFlipsTheGreenChannel)
     const Assets a = write_assets(dir);
     const auto map = write_image(constant_image(4, 4, 0.5f, 0.8f, 0.9f), dir / "constant_normal.exr");
     const std::string material = R"("mapping": "normal", "normal_map": )" + quoted(map);
-    const Rgba8 up = read_png(render_glref(dir, "plus-y", frontal_scene(a.grid, material, "[0, 1, 1, 0]")));
-    const Rgba8 down = read_png(
+    const Rgba8Pixels up = read_rgba8(render_glref(dir, "plus-y", frontal_scene(a.grid, material, "[0, 1, 1, 0]")));
+    const Rgba8Pixels down = read_rgba8(
         render_glref(dir, "minus-y", frontal_scene(a.grid, material + R"(, "normal_map_y": "-y")", "[0, 1, 1, 0]")));
     for (int x : {40, 100, 160}) {
         expect_grey(up, x, 100, expected_grey(1.4 / std::sqrt(2.0)), "+y");
@@ -231,8 +210,9 @@ TEST(GlrefMapping, BumpOnAHeightRampGivesTheHandComputedNormal)
     const auto grid = write_file(dir / "grid1.obj", grid_obj_text(4, 1, false));
     const std::string material =
         R"("mapping": "bump", "bump_multiplier": 0.75, "wrap": "clamp", "height_map": )" + quoted(height);
-    const Rgba8 towards = read_png(render_glref(dir, "towards", frontal_scene(grid, material, "[-1, 0, 1, 0]")));
-    const Rgba8 away = read_png(render_glref(dir, "away", frontal_scene(grid, material, "[1, 0, 1, 0]")));
+    const Rgba8Pixels towards =
+        read_rgba8(render_glref(dir, "towards", frontal_scene(grid, material, "[-1, 0, 1, 0]")));
+    const Rgba8Pixels away = read_rgba8(render_glref(dir, "away", frontal_scene(grid, material, "[1, 0, 1, 0]")));
     for (int x : {40, 100, 160}) {
         for (int y : {40, 160}) {
             expect_grey(towards, x, y, expected_grey(1.4 / std::sqrt(2.0)), "light towards the slope");
@@ -372,7 +352,7 @@ TEST(GlrefMapping, ObjMtlGivesEachHalfItsMaterial)
     const auto png = dir / "wall.gl.png";
     std::string out;
     ASSERT_EQ(run_command(glref_binary() + " " + s.scene.string() + " -o " + png.string(), &out), 0) << out;
-    const Rgba8 im = read_png(png);
+    const Rgba8Pixels im = read_rgba8(png);
     // Alpha 255: bricks; 204: the panel; 0 between panel pixels of the same row: a hole.
     size_t left = 0, right = 0, holes = 0;
     for (int y = 0; y < im.height; ++y) {

@@ -18,6 +18,8 @@ namespace clshade {
 namespace {
 
 using nlohmann::json;
+using test::CliRun;
+using test::run_clshade;
 namespace fs = std::filesystem;
 
 
@@ -52,7 +54,7 @@ void write_brick_maps(const fs::path& dir)
 
 // A folder with a quad (quad.obj), a sphere (sphere.obj), the same quad without texture
 // coordinates (plain.obj) and the brick maps.
-fs::path make_dir()
+fs::path mapping_dir()
 {
     const fs::path dir = test::temp_dir();
     write_obj(test::make_quad(-1, -1, 1, 1, 4), dir / "quad.obj");
@@ -64,7 +66,7 @@ fs::path make_dir()
 
 // A tilted quad (seen at an angle: the shifts of parallax and relief show) with material
 // `mapped`, and a sphere with a second, unmapped material.
-json scene_with(const json& mapped, const std::string& mesh = "quad.obj")
+json mapped_scene(const json& mapped, const std::string& mesh = "quad.obj")
 {
     json s = json::parse(R"({
         "image": {"width": 96, "height": 72, "background": [0, 0, 0.2, 1]},
@@ -81,23 +83,11 @@ json scene_with(const json& mapped, const std::string& mesh = "quad.obj")
     return s;
 }
 
-struct CliRun {
-    int status;
-    std::string output;
-};
-
-CliRun clshade(const std::string& arguments)
-{
-    CliRun r;
-    r.status = test::run_command(std::string(test::clshade_binary()) + " " + arguments, &r.output);
-    return r;
-}
-
 json render_stats(const fs::path& dir, const json& scene, const std::string& out, const std::string& extra = "")
 {
     test::write_file(dir / "s.json", scene.dump());
-    const CliRun r = clshade("render " + (dir / "s.json").string() + " -o " + (dir / out).string() + " --stats " +
-                             (dir / "st.json").string() + " " + extra);
+    const CliRun r = run_clshade("render " + (dir / "s.json").string() + " -o " + (dir / out).string() + " --stats " +
+                                 (dir / "st.json").string() + " " + extra);
     EXPECT_EQ(r.status, 0) << r.output;
     return r.status == 0 ? json::parse(std::ifstream(dir / "st.json")) : json();
 }
@@ -107,7 +97,7 @@ TEST(MappingCli, EveryTechniqueRendersAndReportsItsErrorAgainstTheReference)
     // The error against the double reference (tests/kernel_mapping_test.cpp for the
     // tolerances): float rounding for the techniques without a search; occlusion and
     // relief may move a few pixels by a layer, so their bound is on the RMS error.
-    const fs::path dir = make_dir();
+    const fs::path dir = mapping_dir();
     struct Case {
         json material;
         const char* flag;
@@ -123,7 +113,7 @@ TEST(MappingCli, EveryTechniqueRendersAndReportsItsErrorAgainstTheReference)
          }) {
         json material = base;
         material.update(c.material);
-        const json stats = render_stats(dir, scene_with(material), "out.png", "--reference");
+        const json stats = render_stats(dir, mapped_scene(material), "out.png", "--reference");
         ASSERT_FALSE(stats.is_null());
         const std::string technique = c.material["mapping"];
         EXPECT_NE(stats["variant"].get<std::string>().find(c.flag), std::string::npos) << stats["variant"];
@@ -141,11 +131,13 @@ TEST(MappingCli, EveryTechniqueRendersAndReportsItsErrorAgainstTheReference)
 
 TEST(MappingCli, MappingChangesTheImageWhereTheMappedMaterialIs)
 {
-    const fs::path dir = make_dir();
-    render_stats(dir, scene_with({{"base_map", "base.png"}}), "plain.exr");
-    render_stats(dir, scene_with({{"base_map", "base.png"}, {"height_map", "height.png"}, {"mapping", "relief"},
-                                  {"height_scale", 0.1}}),
-                 "relief.exr");
+    const fs::path dir = mapping_dir();
+    render_stats(dir, mapped_scene({{"base_map", "base.png"}}), "plain.exr");
+    render_stats(
+        dir,
+        mapped_scene(
+            {{"base_map", "base.png"}, {"height_map", "height.png"}, {"mapping", "relief"}, {"height_scale", 0.1}}),
+        "relief.exr");
     const Image a = read_image_float(dir / "plain.exr"), b = read_image_float(dir / "relief.exr");
     size_t changed = 0, sphere_same = 0;
     for (int y = 0; y < a.height; ++y)
@@ -162,8 +154,9 @@ TEST(MappingCli, MappingChangesTheImageWhereTheMappedMaterialIs)
 
 TEST(MappingCli, GbufferExrCarriesTheTangentsAndShadeReproducesTheRender)
 {
-    const fs::path dir = make_dir();
-    const json scene = scene_with({{"height_map", "height.png"}, {"normal_map", "normal.png"}, {"mapping", "occlusion"}});
+    const fs::path dir = mapping_dir();
+    const json scene =
+        mapped_scene({{"height_map", "height.png"}, {"normal_map", "normal.png"}, {"mapping", "occlusion"}});
     render_stats(dir, scene, "a.exr", "--gbuffer-out " + (dir / "gb.exr").string());
     auto in = OIIO::ImageInput::open((dir / "gb.exr").string());
     ASSERT_TRUE(in);
@@ -171,8 +164,8 @@ TEST(MappingCli, GbufferExrCarriesTheTangentsAndShadeReproducesTheRender)
     for (const char* t : {"T.X", "T.Y", "T.Z", "T.W"})
         EXPECT_NE(std::find(names.begin(), names.end(), t), names.end()) << t;
     in->close();
-    const CliRun b = clshade("shade " + (dir / "gb.exr").string() + " " + (dir / "s.json").string() + " -o " +
-                             (dir / "b.exr").string());
+    const CliRun b = run_clshade("shade " + (dir / "gb.exr").string() + " " + (dir / "s.json").string() + " -o " +
+                                 (dir / "b.exr").string());
     ASSERT_EQ(b.status, 0) << b.output;
     const Image x = read_image_float(dir / "a.exr"), y = read_image_float(dir / "b.exr");
     ASSERT_EQ(x.r.size(), y.r.size());
@@ -181,15 +174,15 @@ TEST(MappingCli, GbufferExrCarriesTheTangentsAndShadeReproducesTheRender)
 
     // An unmapped scene writes no T channels; shading that G-buffer with a mapped scene is
     // an error, with the plain scene it is not.
-    render_stats(dir, scene_with({{"Kd", {1, 1, 1, 0}}}), "c.exr", "--gbuffer-out " + (dir / "plain.exr").string());
+    render_stats(dir, mapped_scene({{"Kd", {1, 1, 1, 0}}}), "c.exr", "--gbuffer-out " + (dir / "plain.exr").string());
     auto plain = OIIO::ImageInput::open((dir / "plain.exr").string());
     ASSERT_TRUE(plain);
     const std::vector<std::string> plain_names = plain->spec().channelnames;
     EXPECT_EQ(std::find(plain_names.begin(), plain_names.end(), "T.X"), plain_names.end());
     plain->close();
     test::write_file(dir / "mapped.json", scene.dump());
-    const CliRun c = clshade("shade " + (dir / "plain.exr").string() + " " + (dir / "mapped.json").string() + " -o " +
-                             (dir / "d.png").string());
+    const CliRun c = run_clshade("shade " + (dir / "plain.exr").string() + " " + (dir / "mapped.json").string() +
+                                 " -o " + (dir / "d.png").string());
     EXPECT_EQ(c.status, 2) << c.output;
     EXPECT_NE(c.output.find("no tangent planes (T.X T.Y T.Z T.W)"), std::string::npos) << c.output;
     EXPECT_FALSE(fs::exists(dir / "d.png"));
@@ -200,12 +193,12 @@ TEST(MappingCli, MirroredUvsGiveNegativeHandednessInTheGbuffer)
     // A strip x in [-1, 1] with u = |x| (the left half mirrored), seen head-on: the
     // G-buffer's tangent is dP/du = (-1, 0, 0) with T.W = -1 left of the mirror line and
     // (1, 0, 0) with T.W = +1 right of it (the camera's view matrix is a translation).
-    const fs::path dir = make_dir();
+    const fs::path dir = mapping_dir();
     test::write_file(dir / "mirror.obj", "v -1 -1 0\nv 0 -1 0\nv 1 -1 0\nv -1 1 0\nv 0 1 0\nv 1 1 0\n"
                                          "vt 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 1 1\nvn 0 0 1\n"
                                          "f 1/1/1 2/2/1 5/5/1\nf 1/1/1 5/5/1 4/4/1\n"
                                          "f 2/2/1 3/3/1 6/6/1\nf 2/2/1 6/6/1 5/5/1\n");
-    json scene = scene_with({{"normal_map", "normal.png"}, {"mapping", "normal"}}, "mirror.obj");
+    json scene = mapped_scene({{"normal_map", "normal.png"}, {"mapping", "normal"}}, "mirror.obj");
     scene["objects"] = json::array({scene["objects"][0]});
     scene["objects"][0].erase("transform");
     render_stats(dir, scene, "m.png", "--gbuffer-out " + (dir / "gb.exr").string());
@@ -239,12 +232,14 @@ TEST(MappingCli, SceneWithoutMappingRendersTheSameBytesAndKernel)
 {
     // Maps named but "mapping": "none": the unmapped render, byte for byte, and the same
     // kernel build.
-    const fs::path dir = make_dir();
-    const json a = render_stats(dir, scene_with({{"base_map", "base.png"}}), "a.png");
-    const json b = render_stats(
-        dir, scene_with({{"base_map", "base.png"}, {"height_map", "height.png"}, {"normal_map", "normal.png"},
-                         {"mapping", "none"}}),
-        "b.png");
+    const fs::path dir = mapping_dir();
+    const json a = render_stats(dir, mapped_scene({{"base_map", "base.png"}}), "a.png");
+    const json b = render_stats(dir,
+                                mapped_scene({{"base_map", "base.png"},
+                                              {"height_map", "height.png"},
+                                              {"normal_map", "normal.png"},
+                                              {"mapping", "none"}}),
+                                "b.png");
     EXPECT_EQ(a["variant"], b["variant"]);
     EXPECT_EQ(a["variant"].get<std::string>().find("CLS_MAP"), std::string::npos);
     const std::string ba = test::read_file(dir / "a.png"), bb = test::read_file(dir / "b.png");
@@ -255,9 +250,9 @@ TEST(MappingCli, SceneWithoutMappingRendersTheSameBytesAndKernel)
 TEST(MappingCli, PerVertexModeIgnoresTheMapping)
 {
     // Gouraud shading lights the vertices: the mapped material renders as without mapping.
-    const fs::path dir = make_dir();
-    json mapped = scene_with({{"base_map", "base.png"}, {"height_map", "height.png"}, {"mapping", "relief"}});
-    json unmapped = scene_with({{"base_map", "base.png"}});
+    const fs::path dir = mapping_dir();
+    json mapped = mapped_scene({{"base_map", "base.png"}, {"height_map", "height.png"}, {"mapping", "relief"}});
+    json unmapped = mapped_scene({{"base_map", "base.png"}});
     mapped["shading"] = unmapped["shading"] = {{"mode", "vertex"}};
     render_stats(dir, mapped, "a.exr");
     render_stats(dir, unmapped, "b.exr");
@@ -275,9 +270,12 @@ TEST(MappingCli, WorldSpaceShadingAgreesWithViewSpace)
 {
     // The tangents follow the objects into either shading space (the model matrix, or the
     // model-view matrix): both spaces give the same image to float rounding.
-    const fs::path dir = make_dir();
-    json scene = scene_with({{"base_map", "base.png"}, {"height_map", "height.png"}, {"normal_map", "normal.png"},
-                             {"mapping", "parallax"}, {"height_scale", 0.1}});
+    const fs::path dir = mapping_dir();
+    json scene = mapped_scene({{"base_map", "base.png"},
+                               {"height_map", "height.png"},
+                               {"normal_map", "normal.png"},
+                               {"mapping", "parallax"},
+                               {"height_scale", 0.1}});
     render_stats(dir, scene, "view.exr");
     scene["shading"] = {{"space", "world"}};
     render_stats(dir, scene, "world.exr");
@@ -293,25 +291,25 @@ TEST(MappingCli, WorldSpaceShadingAgreesWithViewSpace)
 
 TEST(MappingCli, BadInputNamesTheFileMaterialFieldAndExpectation)
 {
-    const fs::path dir = make_dir();
+    const fs::path dir = mapping_dir();
     struct Case {
         json scene;
         std::string message;
     };
     const std::string s = (dir / "s.json").string();
     for (const Case& c : {
-             Case{scene_with({{"height_map", "height.png"}, {"mapping", "bump"}}, "plain.obj"),
+             Case{mapped_scene({{"height_map", "height.png"}, {"mapping", "bump"}}, "plain.obj"),
                   s + ": objects[0]: the mesh \"" + (dir / "plain.obj").string() +
                       "\" has no texture coordinates, but its material \"m\" has a mapping \"bump\""},
-             Case{scene_with({{"height_map", "missing.png"}, {"mapping", "parallax"}}),
+             Case{mapped_scene({{"height_map", "missing.png"}, {"mapping", "parallax"}}),
                   s + ": materials[1] \"m\".height_map: \"" + (dir / "missing.png").string() + "\": no such file"},
-             Case{scene_with({{"mapping", "normal"}}),
+             Case{mapped_scene({{"mapping", "normal"}}),
                   s + ": materials[1].mapping (material \"m\"): got \"normal\", expected a normal_map too"},
-             Case{scene_with({{"height_map", "height.png"}, {"mapping", "relief"}, {"layers", 300}}),
+             Case{mapped_scene({{"height_map", "height.png"}, {"mapping", "relief"}, {"layers", 300}}),
                   s + ": materials[1].layers (material \"m\"): got 300, expected a whole number from 1 to 256"},
          }) {
         test::write_file(dir / "s.json", c.scene.dump());
-        const CliRun r = clshade("render " + s + " -o " + (dir / "bad.png").string());
+        const CliRun r = run_clshade("render " + s + " -o " + (dir / "bad.png").string());
         EXPECT_EQ(r.status, 2) << r.output;
         EXPECT_NE(r.output.find(c.message), std::string::npos) << r.output << "\nexpected: " << c.message;
         EXPECT_FALSE(fs::exists(dir / "bad.png"));

@@ -19,32 +19,9 @@
 namespace clshade {
 namespace {
 
+using test::read_rgba8;
+using test::Rgba8Pixels;
 namespace fs = std::filesystem;
-
-
-struct Rgba8 {
-    int width = 0, height = 0;
-    std::vector<uint8_t> data;
-    const uint8_t* at(int x, int y) const { return &data[(static_cast<size_t>(y) * width + x) * 4]; }
-};
-
-Rgba8 read_png(const fs::path& file)
-{
-    Rgba8 p;
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(file.string(), &config);
-    if (!in) {
-        ADD_FAILURE() << "cannot open " << file;
-        return p;
-    }
-    p.width = in->spec().width;
-    p.height = in->spec().height;
-    EXPECT_EQ(in->spec().nchannels, 4);
-    p.data.resize(static_cast<size_t>(p.width) * p.height * 4);
-    EXPECT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, p.data.data()));
-    return p;
-}
 
 // Two unit quads at z = 0: x in [-1, 0] with usemtl red, x in [0, 1] with usemtl green,
 // each with u = x - x0 (0 to 1 across the quad). green's map_d is 2x1, opaque left, clear
@@ -92,7 +69,7 @@ void pixel_of(double x, double y, int& px, int& py)
     py = static_cast<int>(std::floor(30 - y / half_h * 30));
 }
 
-void expect_colour(const Rgba8& image, double x, double y, const double (&rgb)[3], const char* what)
+void expect_colour(const Rgba8Pixels& image, double x, double y, const double (&rgb)[3], const char* what)
 {
     int px, py;
     pixel_of(x, y, px, py);
@@ -108,7 +85,7 @@ TEST(MtlCli, EachUsemtlMaterialHasItsKdAndMapDDiscards)
     f.scene();
     std::string output;
     ASSERT_EQ(f.render(&output), 0) << output;
-    const Rgba8 image = read_png(f.dir / "out.png");
+    const Rgba8Pixels image = read_rgba8(f.dir / "out.png");
     ASSERT_EQ(image.width, 80);
     expect_colour(image, -0.5, 0, {0.8, 0.2, 0.1}, "red");
     expect_colour(image, -0.9, 0.3, {0.8, 0.2, 0.1}, "red");
@@ -125,14 +102,14 @@ TEST(MtlCli, SceneMaterialOverridesTheMtlMaterial)
     f.scene(R"([{"name": "red", "from_mtl": "two.mtl", "Kd": [1, 1, 0, 0]}])");
     std::string output;
     ASSERT_EQ(f.render(&output), 0) << output;
-    const Rgba8 image = read_png(f.dir / "out.png");
+    const Rgba8Pixels image = read_rgba8(f.dir / "out.png");
     expect_colour(image, -0.5, 0, {1, 1, 0}, "red overridden to yellow");
     expect_colour(image, 0.1, 0, {0.1, 0.7, 0.3}, "green from the MTL");
     // A material named on the object wins over usemtl: one colour, no mask.
     f.scene(R"([{"name": "grey", "Kd": [0.5, 0.5, 0.5, 0], "Ka": [0, 0, 0, 0], "Ks": [0, 0, 0, 0]}])",
             R"(, "material": "grey")");
     ASSERT_EQ(f.render(&output), 0) << output;
-    const Rgba8 grey = read_png(f.dir / "out.png");
+    const Rgba8Pixels grey = read_rgba8(f.dir / "out.png");
     expect_colour(grey, -0.5, 0, {0.5, 0.5, 0.5}, "grey");
     expect_colour(grey, 0.9, 0, {0.5, 0.5, 0.5}, "grey, not masked");
 }

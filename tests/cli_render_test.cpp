@@ -328,14 +328,14 @@ std::string data_file(const std::string& name)
     return (test::source_dir() / "tests" / "data" / name).string();
 }
 
-std::string scene_with(const std::string& extra, const std::string& object = R"({"mesh": "sphere.obj"})")
+std::string scene_text_with(const std::string& extra, const std::string& object = R"({"mesh": "sphere.obj"})")
 {
     return R"({"image": {"width": 32, "height": 24}, "objects": [)" + object + "]" + extra + "}";
 }
 
 std::string scene_with_mesh(const std::string& mesh_file)
 {
-    return scene_with("", R"({"mesh": ")" + mesh_file + R"("})");
+    return scene_text_with("", R"({"mesh": ")" + mesh_file + R"("})");
 }
 
 // The G-buffer inputs, written with clshade's own writers (no device needed): gb.exr, a
@@ -366,7 +366,7 @@ TEST_P(CliBadInput, OneLineErrorNoOutputNoTemporaryFile)
     fs::create_directories(work / "folder.json");
     fs::create_directories(work / "taken.png"); // a folder where the output would go
     write_gbuffer_inputs(work);
-    test::write_file(work / "one.json", scene_with("")); // one material
+    test::write_file(work / "one.json", scene_text_with("")); // one material
     for (const auto& [name, text] : c.files)
         test::write_file(work / name, text);
     const std::set<std::string> before = listing(work);
@@ -387,36 +387,57 @@ const BadInput kSceneAndOptionCases[] = {
     {"MissingScene", {}, "render nope.json -o out.png", {"nope.json", "no such file"}},
     {"SceneIsAFolder", {}, "render folder.json -o out.png", {"folder.json", "not a regular file"}},
     {"MalformedJson", {{"s.json", R"({"objects": [)"}}, "render s.json -o out.png", {"s.json", "malformed JSON"}},
-    {"WrongType", {{"s.json", scene_with(R"(, "materials": [{"shininess": "inf"}])")}}, "render s.json -o out.png",
+    {"WrongType",
+     {{"s.json", scene_text_with(R"(, "materials": [{"shininess": "inf"}])")}},
+     "render s.json -o out.png",
      {"s.json", "materials[0].shininess", "\"inf\"", "expected a number"}},
-    {"UnknownKey", {{"s.json", scene_with(R"(, "colour": 1)")}}, "render s.json -o out.png",
+    {"UnknownKey",
+     {{"s.json", scene_text_with(R"(, "colour": 1)")}},
+     "render s.json -o out.png",
      {"s.json", "colour", "unknown key"}},
-    {"NumberBeyondDouble", {{"s.json", scene_with(R"(, "materials": [{"shininess": 1e999}])")}},
-     "render s.json -o out.png", {"s.json", "materials[0].shininess", "1e999"}},
-    {"WidthZero", {{"s.json", R"({"image": {"width": 0}, "objects": [{"mesh": "sphere.obj"}]})"}},
-     "render s.json -o out.png", {"s.json", "image.width", "got 0"}},
-    {"HeightZero", {{"s.json", R"({"image": {"height": 0}, "objects": [{"mesh": "sphere.obj"}]})"}},
-     "render s.json -o out.png", {"s.json", "image.height", "got 0"}},
+    {"NumberBeyondDouble",
+     {{"s.json", scene_text_with(R"(, "materials": [{"shininess": 1e999}])")}},
+     "render s.json -o out.png",
+     {"s.json", "materials[0].shininess", "1e999"}},
+    {"WidthZero",
+     {{"s.json", R"({"image": {"width": 0}, "objects": [{"mesh": "sphere.obj"}]})"}},
+     "render s.json -o out.png",
+     {"s.json", "image.width", "got 0"}},
+    {"HeightZero",
+     {{"s.json", R"({"image": {"height": 0}, "objects": [{"mesh": "sphere.obj"}]})"}},
+     "render s.json -o out.png",
+     {"s.json", "image.height", "got 0"}},
     {"HeightZeroOption", {}, "render scene.json -o out.png --size 10x0", {"--size", "10x0"}},
     {"AttenuationAllZero",
-     {{"s.json", scene_with(R"(, "lights": [{"position": [1, 1, 1, 1], "attenuation": [0, 0, 0]}])")}},
-     "render s.json -o out.png", {"s.json", "lights[0].attenuation", "[0,0,0]"}},
+     {{"s.json", scene_text_with(R"(, "lights": [{"position": [1, 1, 1, 1], "attenuation": [0, 0, 0]}])")}},
+     "render s.json -o out.png",
+     {"s.json", "lights[0].attenuation", "[0,0,0]"}},
     {"AttenuationNegative",
-     {{"s.json", scene_with(R"(, "lights": [{"position": [1, 1, 1, 1], "attenuation": [1, 0, -0.5]}])")}},
-     "render s.json -o out.png", {"s.json", "lights[0].attenuation[2]", "-0.5"}},
-    {"NegativeShininess", {{"s.json", scene_with(R"(, "materials": [{"shininess": -1}])")}},
-     "render s.json -o out.png", {"s.json", "materials[0].shininess", "-1"}},
-    {"NoSuchMaterial", {{"s.json", scene_with("", R"({"mesh": "sphere.obj", "material": "gold"})")}},
-     "render s.json -o out.png", {"s.json", "objects[0].material", "\"gold\""}},
+     {{"s.json", scene_text_with(R"(, "lights": [{"position": [1, 1, 1, 1], "attenuation": [1, 0, -0.5]}])")}},
+     "render s.json -o out.png",
+     {"s.json", "lights[0].attenuation[2]", "-0.5"}},
+    {"NegativeShininess",
+     {{"s.json", scene_text_with(R"(, "materials": [{"shininess": -1}])")}},
+     "render s.json -o out.png",
+     {"s.json", "materials[0].shininess", "-1"}},
+    {"NoSuchMaterial",
+     {{"s.json", scene_text_with("", R"({"mesh": "sphere.obj", "material": "gold"})")}},
+     "render s.json -o out.png",
+     {"s.json", "objects[0].material", "\"gold\""}},
     {"SizeZero", {}, "render scene.json -o out.png --size 0x10", {"--size", "0x10"}},
     {"SizeTooLarge", {}, "render scene.json -o out.png --size 30000x30000", {"--size", "30000x30000"}},
-    {"BeyondMaxMemory", {}, "render scene.json -o out.png --size 4000x3000 --max-memory 64M",
+    {"BeyondMaxMemory",
+     {},
+     "render scene.json -o out.png --size 4000x3000 --max-memory 64M",
      {"4000x3000", "64 MiB", "--max-memory"}},
     {"BadMaxMemory", {}, "render scene.json -o out.png --max-memory lots", {"--max-memory", "lots"}},
     {"BadPrecision", {}, "render scene.json -o out.png --precision sloppy", {"--precision", "sloppy"}},
     {"OutputFolderMissing", {}, "render scene.json -o nodir/out.png", {"nodir/out.png", "does not exist"}},
     {"UnknownOutputExtension", {}, "render scene.json -o out.bmp", {"out.bmp", ".png or .exr"}},
-    {"GBufferOutputNotExr", {}, "render scene.json -o out.png --gbuffer-out gb.png", {"--gbuffer-out", "gb.png", ".exr"}},
+    {"GBufferOutputNotExr",
+     {},
+     "render scene.json -o out.png --gbuffer-out gb.png",
+     {"--gbuffer-out", "gb.png", ".exr"}},
     {"StatsFolderMissing", {}, "render scene.json -o out.png --stats nodir/s.json", {"--stats", "nodir"}},
     // Fails only when the image is written, after rendering: the temporary file goes too.
     {"OutputBlockedByAFolder", {}, "render scene.json -o taken.png", {"taken.png", "cannot write"}},

@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kScene = R"({
+const char* const kStagesScene = R"({
   "image": {"width": 64, "height": 48, "background": [0.1, 0.2, 0.3, 1]},
   "camera": {"eye": [0, 0, 3], "target": [0, 0, 0], "up": [0, 1, 0], "fovy_deg": 45, "near": 0.1, "far": 100},
   "lights": [{"position": [2, 2, 2, 1], "ambient": [0.1, 0.1, 0.1, 1]}],
@@ -26,12 +26,12 @@ const char* const kScene = R"({
   "objects": [{"mesh": "sphere.obj"}]
 })";
 
-fs::path work_folder()
+fs::path stages_work_folder()
 {
     const fs::path work = test::temp_dir() / "work";
     fs::create_directories(work);
     write_obj(make_uv_sphere(16, 32), work / "sphere.obj");
-    test::write_file(work / "scene.json", kScene);
+    test::write_file(work / "scene.json", kStagesScene);
     return work;
 }
 
@@ -47,7 +47,7 @@ bool runs_on_pocl()
 
 TEST(CliStages, StatsGiveEveryStageOfARender)
 {
-    const fs::path work = work_folder();
+    const fs::path work = stages_work_folder();
     std::string out;
     ASSERT_EQ(test::clshade_in(work, "render scene.json -o out.png --stats stats.json", &out), 0) << out;
     const nlohmann::json s = test::read_json(work / "stats.json");
@@ -67,7 +67,7 @@ TEST(CliStages, StatsGiveEveryStageOfARender)
 
 TEST(CliStages, ShadeStatsGiveTheGBufferFile)
 {
-    const fs::path work = work_folder();
+    const fs::path work = stages_work_folder();
     std::string out;
     ASSERT_EQ(test::clshade_in(work, "render scene.json -o a.png --gbuffer-out gb.exr", &out), 0) << out;
     ASSERT_EQ(test::clshade_in(work, "shade gb.exr scene.json -o b.png --stats stats.json", &out), 0) << out;
@@ -86,7 +86,7 @@ TEST(CliStages, ShadeStatsGiveTheGBufferFile)
 // the summary line says which, and all five write the same bytes.
 TEST(CliStages, KernelCacheLabelTellsACompileFromACacheHit)
 {
-    const fs::path work = work_folder();
+    const fs::path work = stages_work_folder();
     if (!runs_on_pocl())
         GTEST_SKIP() << "the cache probe knows PoCL only";
     const fs::path pocl = work / "pocl-cache", programs = work / "clshade-cache";
@@ -144,7 +144,7 @@ size_t compiled_functions(const fs::path& pocl_cache)
 // user's own setting wins (two compilations).
 TEST(CliStages, ColdRenderCompilesItsKernelOnceUnlessTheUserAsksForSpecialization)
 {
-    const fs::path work = work_folder();
+    const fs::path work = stages_work_folder();
     if (!runs_on_pocl())
         GTEST_SKIP() << "the count is of PoCL's cache folder";
     for (const auto& [setting, expected] : {std::pair<std::string, size_t>{"env -u POCL_WORK_GROUP_SPECIALIZATION", 1}, {"POCL_WORK_GROUP_SPECIALIZATION=1", 2}}) {
@@ -165,7 +165,7 @@ TEST(CliStages, ColdRenderCompilesItsKernelOnceUnlessTheUserAsksForSpecializatio
 // decoder); small's PNG is not larger.
 TEST(CliStages, BothCompressionsWriteTheSamePixels)
 {
-    const fs::path work = work_folder();
+    const fs::path work = stages_work_folder();
     std::string out;
     for (const char* c : {"fast", "small"})
         for (const char* ext : {"png", "exr"})
@@ -192,7 +192,7 @@ TEST(CliStages, BothCompressionsWriteTheSamePixels)
 
 TEST(CliStages, UnknownCompressionIsABadInput)
 {
-    const fs::path work = work_folder();
+    const fs::path work = stages_work_folder();
     std::string out;
     EXPECT_EQ(test::clshade_in(work, "render scene.json --compression tiny -o out.png", &out), 2);
     EXPECT_NE(out.find("--compression: got \"tiny\", expected fast or small"), std::string::npos) << out;
@@ -203,7 +203,7 @@ TEST(CliStages, UnknownCompressionIsABadInput)
 // texture gives one line naming the texture and the module.
 TEST(CliStages, WithoutTheModuleOnlyTexturesFail)
 {
-    const fs::path work = work_folder();
+    const fs::path work = stages_work_folder();
     const std::string missing = "CLSHADE_OIIO_MODULE='" + (work / "absent.so").string() + "'";
     std::string out;
     EXPECT_EQ(test::clshade_in(work, "render scene.json -o plain.png", &out, missing), 0) << out;

@@ -17,12 +17,14 @@ namespace clshade {
 namespace {
 
 using nlohmann::json;
+using test::CliRun;
+using test::run_clshade;
 namespace fs = std::filesystem;
 
 
 // A folder with a textured quad (quad.obj, with vt), the same quad without texture
 // coordinates (plain.obj), an 8x8 RGB texture and a 4x1 stripe mask.
-fs::path make_dir()
+fs::path texture_dir()
 {
     const fs::path dir = test::temp_dir();
     write_obj(test::make_quad(-1, -1, 1, 1, 4), dir / "quad.obj");
@@ -36,7 +38,7 @@ fs::path make_dir()
     return dir;
 }
 
-json scene_with(const json& material, const std::string& mesh = "quad.obj")
+json textured_scene(const json& material, const std::string& mesh = "quad.obj")
 {
     json s = json::parse(R"({
         "image": {"width": 80, "height": 60, "background": [0, 0, 1, 1]},
@@ -50,24 +52,12 @@ json scene_with(const json& material, const std::string& mesh = "quad.obj")
     return s;
 }
 
-struct CliRun {
-    int status;
-    std::string output;
-};
-
-CliRun clshade(const std::string& arguments)
-{
-    CliRun r;
-    r.status = test::run_command(std::string(test::clshade_binary()) + " " + arguments, &r.output);
-    return r;
-}
-
 TEST(TextureCli, TexturedRenderMatchesTheReference)
 {
-    const fs::path dir = make_dir();
-    test::write_file(dir / "s.json", scene_with({{"base_map", "tex.png"}, {"Ks", {0.5, 0.5, 0.5, 0}}}).dump());
-    CliRun r = clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string() +
-                    " --reference --stats " + (dir / "st.json").string());
+    const fs::path dir = texture_dir();
+    test::write_file(dir / "s.json", textured_scene({{"base_map", "tex.png"}, {"Ks", {0.5, 0.5, 0.5, 0}}}).dump());
+    CliRun r = run_clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string() +
+                           " --reference --stats " + (dir / "st.json").string());
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "out.png"));
     json stats = json::parse(std::ifstream(dir / "st.json"));
@@ -78,13 +68,13 @@ TEST(TextureCli, TexturedRenderMatchesTheReference)
 
 TEST(TextureCli, GbufferRoundTripKeepsTheTextureCoordinates)
 {
-    const fs::path dir = make_dir();
-    test::write_file(dir / "s.json", scene_with({{"base_map", "tex.png"}, {"wrap", "clamp"}}).dump());
-    CliRun a = clshade("render " + (dir / "s.json").string() + " -o " + (dir / "a.exr").string() +
-                    " --gbuffer-out " + (dir / "gb.exr").string());
+    const fs::path dir = texture_dir();
+    test::write_file(dir / "s.json", textured_scene({{"base_map", "tex.png"}, {"wrap", "clamp"}}).dump());
+    CliRun a = run_clshade("render " + (dir / "s.json").string() + " -o " + (dir / "a.exr").string() +
+                           " --gbuffer-out " + (dir / "gb.exr").string());
     ASSERT_EQ(a.status, 0) << a.output;
-    CliRun b = clshade("shade " + (dir / "gb.exr").string() + " " + (dir / "s.json").string() + " -o " +
-                    (dir / "b.exr").string());
+    CliRun b = run_clshade("shade " + (dir / "gb.exr").string() + " " + (dir / "s.json").string() + " -o " +
+                           (dir / "b.exr").string());
     ASSERT_EQ(b.status, 0) << b.output;
     Image x = read_image_float(dir / "a.exr"), y = read_image_float(dir / "b.exr");
     ASSERT_EQ(x.width, y.width);
@@ -97,13 +87,16 @@ TEST(TextureCli, GbufferRoundTripKeepsTheTextureCoordinates)
 
 TEST(TextureCli, MaskedQuadShowsTheBackgroundThroughItsHoles)
 {
-    const fs::path dir = make_dir();
-    test::write_file(dir / "s.json",
-                     scene_with({{"mask_map", "mask.png"}, {"filter", "nearest"}, {"Ke", {1, 0, 0, 1}},
-                                 {"Ka", {0, 0, 0, 0}}, {"Kd", {0, 0, 0, 0}}, {"Ks", {0, 0, 0, 0}}})
-                         .dump());
-    CliRun r = clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string() + " --stats " +
-                    (dir / "st.json").string());
+    const fs::path dir = texture_dir();
+    test::write_file(dir / "s.json", textured_scene({{"mask_map", "mask.png"},
+                                                     {"filter", "nearest"},
+                                                     {"Ke", {1, 0, 0, 1}},
+                                                     {"Ka", {0, 0, 0, 0}},
+                                                     {"Kd", {0, 0, 0, 0}},
+                                                     {"Ks", {0, 0, 0, 0}}})
+                                         .dump());
+    CliRun r = run_clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string() + " --stats " +
+                           (dir / "st.json").string());
     ASSERT_EQ(r.status, 0) << r.output;
     json stats = json::parse(std::ifstream(dir / "st.json"));
     EXPECT_EQ(stats["variant"].get<std::string>().find("CLS_TEX"), std::string::npos); // no texture code
@@ -125,8 +118,8 @@ TEST(TextureCli, DemoScenesRender)
 {
     const fs::path dir = test::temp_dir();
     for (const char* name : {"spot_textured.json", "spot_masked.json"}) {
-        CliRun r = clshade("render " + (test::source_dir() / "meshes" / name).string() + " --size 160x90 -o " +
-                        (dir / (std::string(name) + ".png")).string() + " --reference");
+        CliRun r = run_clshade("render " + (test::source_dir() / "meshes" / name).string() + " --size 160x90 -o " +
+                               (dir / (std::string(name) + ".png")).string() + " --reference");
         EXPECT_EQ(r.status, 0) << name << ": " << r.output;
         EXPECT_NE(r.output.find("max_abs"), std::string::npos) << r.output;
     }
@@ -134,7 +127,7 @@ TEST(TextureCli, DemoScenesRender)
 
 TEST(TextureCli, BadTexturesFailNamingTheMaterialAndTheFile)
 {
-    const fs::path dir = make_dir();
+    const fs::path dir = texture_dir();
     test::write_file(dir / "empty.png", "");
     test::write_file(dir / "garbage.png", "not an image");
     struct Case {
@@ -157,25 +150,25 @@ TEST(TextureCli, BadTexturesFailNamingTheMaterialAndTheFile)
         {{{"base_map", "tex.png"}}, "plain.obj", {"objects[0]", d + "/plain.obj", "material \"m\"", "no texture coordinates"}},
     };
     for (const Case& c : cases) {
-        test::write_file(dir / "s.json", scene_with(c.material, c.mesh).dump());
+        test::write_file(dir / "s.json", textured_scene(c.material, c.mesh).dump());
         fs::remove(dir / "out.png");
-        CliRun r = clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string());
+        CliRun r = run_clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string());
         EXPECT_EQ(r.status, 2) << c.material.dump() << ": " << r.output;
         for (const std::string& part : c.expected)
             EXPECT_NE(r.output.find(part), std::string::npos) << "missing \"" << part << "\" in: " << r.output;
         EXPECT_FALSE(fs::exists(dir / "out.png")) << c.material.dump();
     }
     // A threshold that is not finite: 1e999 in the file.
-    std::string text = scene_with({{"mask_map", "mask.png"}, {"mask_threshold", 0.5}}).dump();
+    std::string text = textured_scene({{"mask_map", "mask.png"}, {"mask_threshold", 0.5}}).dump();
     text.replace(text.find("0.5"), 3, "1e999");
     test::write_file(dir / "s.json", text);
-    CliRun r = clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string());
+    CliRun r = run_clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string());
     EXPECT_EQ(r.status, 2) << r.output;
     EXPECT_NE(r.output.find("mask_threshold"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out.png"));
     // A generated mapping renders the mesh without coordinates.
-    test::write_file(dir / "s.json", scene_with({{"base_map", "tex.png"}, {"uv", "planar"}}, "plain.obj").dump());
-    r = clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string());
+    test::write_file(dir / "s.json", textured_scene({{"base_map", "tex.png"}, {"uv", "planar"}}, "plain.obj").dump());
+    r = run_clshade("render " + (dir / "s.json").string() + " -o " + (dir / "out.png").string());
     EXPECT_EQ(r.status, 0) << r.output;
 }
 

@@ -5,17 +5,18 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "host/batch/batch_shard.h"
 #include "host/common/errors.h"
+#include "tests/test_support.h"
 
 namespace clshade {
 namespace {
 
+using test::input_error_of;
 struct Shard {
     int index, count;
 };
@@ -37,16 +38,6 @@ Shard shard_of(const SlurmArrayEnvironment& env)
     Shard s{-1, -1};
     shard_from_slurm_array(env, s.index, s.count);
     return s;
-}
-
-std::string error_of(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "(no error)";
 }
 
 // id -> expected shard index, for each array spec.
@@ -74,44 +65,45 @@ TEST(SlurmShard, RangesNumberTheirTasksFromZeroWhateverTheFirstIdAndStep)
 TEST(SlurmShard, ListsThatAreNotEvenlySpacedAreRefusedWithTheValues)
 {
     // --array=1,5,9 as Slurm reports it: STEP 1, so MIN + (COUNT-1)*STEP = 3, not 9.
-    const std::string e = error_of([] { shard_of(array(5, 1, 9, 1, 3)); });
+    const std::string e = input_error_of([] { shard_of(array(5, 1, 9, 1, 3)); });
     EXPECT_NE(e.find("not evenly spaced"), std::string::npos) << e;
     EXPECT_NE(e.find("SLURM_ARRAY_TASK_ID=5"), std::string::npos) << e;
     EXPECT_NE(e.find("SLURM_ARRAY_TASK_MAX=9"), std::string::npos) << e;
     EXPECT_NE(e.find("MIN + (COUNT-1)*STEP = 3"), std::string::npos) << e;
-    EXPECT_NE(error_of([] { shard_of(array(1, 0, 5, 1, 3)); }).find("not evenly spaced"), std::string::npos); // 0,1,5
+    EXPECT_NE(input_error_of([] { shard_of(array(1, 0, 5, 1, 3)); }).find("not evenly spaced"),
+              std::string::npos); // 0,1,5
     // An id that the step does not reach from MIN.
-    EXPECT_NE(error_of([] { shard_of(array(3, 0, 6, 2, 4)); }).find("not evenly spaced"), std::string::npos);
+    EXPECT_NE(input_error_of([] { shard_of(array(3, 0, 6, 2, 4)); }).find("not evenly spaced"), std::string::npos);
     // An id outside [MIN, MAX].
-    EXPECT_NE(error_of([] { shard_of(array(8, 0, 6, 2, 4)); }).find("outside the array"), std::string::npos);
-    EXPECT_NE(error_of([] { shard_of(array(0, 1, 4, 1, 4)); }).find("outside the array"), std::string::npos);
+    EXPECT_NE(input_error_of([] { shard_of(array(8, 0, 6, 2, 4)); }).find("outside the array"), std::string::npos);
+    EXPECT_NE(input_error_of([] { shard_of(array(0, 1, 4, 1, 4)); }).find("outside the array"), std::string::npos);
 }
 
 TEST(SlurmShard, MissingAndMalformedVariablesAreNamed)
 {
     SlurmArrayEnvironment env = array(1, 0, 3, 1, 4);
     env.id.reset();
-    EXPECT_NE(error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_ID is not set"), std::string::npos);
+    EXPECT_NE(input_error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_ID is not set"), std::string::npos);
     env = array(1, 0, 3, 1, 4);
     env.count.reset();
-    EXPECT_NE(error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_COUNT is not set"), std::string::npos);
+    EXPECT_NE(input_error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_COUNT is not set"), std::string::npos);
     env = array(1, 0, 3, 1, 4);
     env.max.reset();
-    EXPECT_NE(error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_MAX is not set"), std::string::npos);
+    EXPECT_NE(input_error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_MAX is not set"), std::string::npos);
     for (const char* bad : {"", "x", "1.5", "2 ", "-1", "99999999999999999999"}) {
         env = array(1, 0, 3, 1, 4);
         env.id = bad;
-        EXPECT_NE(error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_ID=\"" + std::string(bad) + "\""),
+        EXPECT_NE(input_error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_ID=\"" + std::string(bad) + "\""),
                   std::string::npos)
             << bad;
     }
     env = array(1, 0, 3, 1, 4);
     env.step = "0";
-    EXPECT_NE(error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_STEP=\"0\", expected an integer >= 1"),
+    EXPECT_NE(input_error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_STEP=\"0\", expected an integer >= 1"),
               std::string::npos);
     env = array(0, 0, 0, 1, 1);
     env.count = "0";
-    EXPECT_NE(error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_COUNT=\"0\""), std::string::npos);
+    EXPECT_NE(input_error_of([&] { shard_of(env); }).find("SLURM_ARRAY_TASK_COUNT=\"0\""), std::string::npos);
 }
 
 TEST(SlurmShard, TheShardOptionReadsTheEnvironmentForSlurmAndParsesIOverNOtherwise)
@@ -136,7 +128,7 @@ TEST(SlurmShard, TheShardOptionReadsTheEnvironmentForSlurmAndParsesIOverNOtherwi
     EXPECT_EQ(n, 4);
     for (const char* v : {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_MAX", "SLURM_ARRAY_TASK_COUNT"})
         ::unsetenv(v);
-    EXPECT_NE(error_of([&] { parse_shard_option("slurm", i, n); }).find("is not set"), std::string::npos);
+    EXPECT_NE(input_error_of([&] { parse_shard_option("slurm", i, n); }).find("is not set"), std::string::npos);
 }
 
 } // namespace

@@ -2,7 +2,6 @@
 // shards, and the progress line's durations.
 #include <gtest/gtest.h>
 
-#include <functional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -16,16 +15,7 @@ namespace clshade {
 namespace {
 
 using nlohmann::json;
-
-std::string error_of(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using test::input_error_of;
 
 TEST(BatchOverrides, PointersAndDottedPathsNameTheSameFields)
 {
@@ -34,9 +24,10 @@ TEST(BatchOverrides, PointersAndDottedPathsNameTheSameFields)
     EXPECT_EQ(override_path("lights.0.position"), (Path{"lights", "0", "position"}));
     EXPECT_EQ(override_path("/a~1b/c~0d"), (Path{"a/b", "c~d"})); // RFC 6901 escapes
     EXPECT_EQ(override_path("/"), (Path{""}));
-    EXPECT_NE(error_of([] { override_path(""); }).find("expected a JSON pointer"), std::string::npos);
-    EXPECT_NE(error_of([] { override_path("a..b"); }).find("empty field name"), std::string::npos);
-    EXPECT_NE(error_of([] { override_path("/a~2"); }).find("\"~\" must be followed by 0 or 1"), std::string::npos);
+    EXPECT_NE(input_error_of([] { override_path(""); }).find("expected a JSON pointer"), std::string::npos);
+    EXPECT_NE(input_error_of([] { override_path("a..b"); }).find("empty field name"), std::string::npos);
+    EXPECT_NE(input_error_of([] { override_path("/a~2"); }).find("\"~\" must be followed by 0 or 1"),
+              std::string::npos);
 }
 
 TEST(BatchOverrides, SetReplaceAppendCreateAndRemove)
@@ -68,7 +59,9 @@ TEST(BatchOverrides, SetReplaceAppendCreateAndRemove)
 TEST(BatchOverrides, ErrorsNameTheKeyAndWhatIsThere)
 {
     const json scene = json::parse(R"({"lights": [{"position": [1, 2, 3, 1]}], "objects": [{"mesh": "a.obj"}]})");
-    auto error = [&](const json& set) { return error_of([&] { apply_overrides(scene, set, "jobs.json: jobs[2].set"); }); };
+    auto error = [&](const json& set) {
+        return input_error_of([&] { apply_overrides(scene, set, "jobs.json: jobs[2].set"); });
+    };
     EXPECT_EQ(error({{"lights.3.position", {1, 1, 1, 1}}}),
               "jobs.json: jobs[2].set: \"lights.3.position\": lights has 1 element, expected an index "
               "from 0 to 0, got 3");
@@ -97,7 +90,7 @@ TEST(BatchJobFile, ReadsJobsFromTheFileAndFromAStream)
     EXPECT_EQ(jf.set["image.width"], 8);
 
     std::istringstream bad("{\"output\": \"c.png\", \"set\": 3}\n");
-    EXPECT_NE(error_of([&] { load_job_file(dir / "jobs.json", &bad); }).find("stdin line 1.set: got 3"),
+    EXPECT_NE(input_error_of([&] { load_job_file(dir / "jobs.json", &bad); }).find("stdin line 1.set: got 3"),
               std::string::npos);
 }
 
@@ -108,7 +101,7 @@ TEST(BatchShards, ParseAndNameTheManifest)
     EXPECT_EQ(i, 2);
     EXPECT_EQ(n, 5);
     for (const char* bad : {"5/5", "-1/3", "1/0", "1", "1/2/3", "a/b", "1/2x"})
-        EXPECT_NE(error_of([&] { parse_shard(bad, i, n); }).find("--shard"), std::string::npos) << bad;
+        EXPECT_NE(input_error_of([&] { parse_shard(bad, i, n); }).find("--shard"), std::string::npos) << bad;
     EXPECT_EQ(manifest_name(0, 1), "manifest.jsonl");
     EXPECT_EQ(manifest_name(3, 8), "manifest-3-of-8.jsonl");
 }

@@ -13,24 +13,11 @@
 namespace clshade {
 namespace {
 
-nlohmann::json with_material(const std::string& material)
-{
-    return nlohmann::json::parse(R"({"objects": [{"mesh": "m.obj"}], "materials": [)" + material + "]}");
-}
-
-std::string scene_error(const nlohmann::json& doc)
-{
-    try {
-        parse_scene(doc, "scene.json", "/s");
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
-
+using test::scene_error;
+using test::scene_with_materials;
 TEST(MappingScene, DefaultsAndFields)
 {
-    const Scene plain = parse_scene(with_material(R"({"name": "p"})"), "scene.json", "/s");
+    const Scene plain = parse_scene(scene_with_materials(R"({"name": "p"})"), "scene.json", "/s");
     const Material& p = plain.materials[0];
     EXPECT_EQ(p.mapping, SurfaceMapping::None);
     EXPECT_FALSE(p.normal_flip_y);
@@ -40,7 +27,7 @@ TEST(MappingScene, DefaultsAndFields)
     EXPECT_EQ(p.refinement, 5);
     EXPECT_FALSE(p.uses_mapping());
     const Scene s = parse_scene(
-        with_material(R"({"name": "r", "normal_map": "n.png", "normal_map_y": "-y", "height_map": "/abs/h.exr",
+        scene_with_materials(R"({"name": "r", "normal_map": "n.png", "normal_map_y": "-y", "height_map": "/abs/h.exr",
                           "mapping": "relief", "bump_multiplier": 0.5, "height_scale": 0.1, "layers": 256,
                           "refinement": 0, "wrap": "clamp"})"),
         "scene.json", "/s");
@@ -91,7 +78,7 @@ TEST(MappingScene, BadValuesNameFileMaterialFieldValueAndExpectation)
              Case{R"({"name": "w", "layers": 8})", "layers only together with height_map (the material has none)"},
              Case{R"({"name": "w", "normal_map_y": "-y"})", "normal_map_y only together with normal_map"},
          }) {
-        const std::string e = scene_error(with_material(c.material));
+        const std::string e = scene_error(scene_with_materials(c.material));
         EXPECT_NE(e.find(c.message), std::string::npos) << c.material << "\n  -> " << e;
         EXPECT_EQ(e.rfind("scene.json: ", 0), 0u) << e;
     }

@@ -17,16 +17,7 @@
 namespace clshade {
 namespace {
 
-std::string load_error(const std::filesystem::path& file)
-{
-    try {
-        load_mesh(file);
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
-
+using test::mesh_load_error;
 template <typename T>
 void append(std::string& bytes, T value)
 {
@@ -114,7 +105,7 @@ TEST(MeshReaders, ReadsBinaryPlyTriangleStripsAsTriangles)
 TEST(MeshReaders, RefusesAStripIndexOutOfRange)
 {
     std::string text = strip_header("ascii") + "0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 2 0\n1 2 0\n5 0 1 2 -1 9\n";
-    const std::string message = load_error(test::write_file(test::temp_dir() / "bad_strip.ply", text));
+    const std::string message = mesh_load_error(test::write_file(test::temp_dir() / "bad_strip.ply", text));
     EXPECT_NE(message.find("bad_strip.ply: tristrips 0: vertex_indices: vertex index 9 is out of range, "
                            "expected -1 (a restart) or 0 to 5"),
               std::string::npos)
@@ -147,7 +138,7 @@ TEST(MeshReaders, RefusesAStlLoopWithoutThreeVertexLines)
 {
     const std::string text = "solid bad\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertx 1 0 0\n"
                              "   vertex 0 1 0\n  endloop\n endfacet\nendsolid bad\n";
-    const std::string message = load_error(test::write_file(test::temp_dir() / "loop.stl", text));
+    const std::string message = mesh_load_error(test::write_file(test::temp_dir() / "loop.stl", text));
     EXPECT_NE(message.find("loop.stl: line 5: \"vertx\" as vertex 1 of a facet's loop, expected \"vertex x y z\""),
               std::string::npos)
         << message;
@@ -195,11 +186,11 @@ TEST(MeshReaders, RepeatedVerticesInAFace)
                                                        "4 1 3 2 2\n"));
     EXPECT_EQ(m.triangle_count(), 1u);
     EXPECT_EQ(m.positions.size(), 3u); // vertex 3 only in the dropped face
-    const std::string message =
-        load_error(test::write_file(dir / "repeat.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                                                        "property float y\nproperty float z\nelement face 1\n"
-                                                        "property list uchar int vertex_indices\nend_header\n"
-                                                        "0 0 0\n1 0 0\n0 1 0\n3 0 1 1\n"));
+    const std::string message = mesh_load_error(
+        test::write_file(dir / "repeat.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                             "property float y\nproperty float z\nelement face 1\n"
+                                             "property list uchar int vertex_indices\nend_header\n"
+                                             "0 0 0\n1 0 0\n0 1 0\n3 0 1 1\n"));
     EXPECT_NE(message.find("repeat.ply: the mesh has no faces"), std::string::npos) << message;
 }
 
@@ -218,9 +209,9 @@ TEST(MeshReaders, RefusesBinaryOffDefects)
     };
     const auto dir = test::temp_dir();
     EXPECT_EQ(load_mesh(test::write_file(dir / "ok.off", off(0, 2))).triangle_count(), 1u);
-    std::string message = load_error(test::write_file(dir / "nan.off", off(std::nanf(""), 2)));
+    std::string message = mesh_load_error(test::write_file(dir / "nan.off", off(std::nanf(""), 2)));
     EXPECT_NE(message.find("nan.off: vertex 0: coordinate nan is not finite"), std::string::npos) << message;
-    message = load_error(test::write_file(dir / "index.off", off(0, 3)));
+    message = mesh_load_error(test::write_file(dir / "index.off", off(0, 3)));
     EXPECT_NE(message.find("index.off: binary OFF: face 0: vertex index 3 is out of range, expected 0 to 2"),
               std::string::npos)
         << message;

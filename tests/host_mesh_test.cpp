@@ -14,21 +14,11 @@
 namespace clshade {
 namespace {
 
+using test::mesh_load_error;
 using test::source_dir;
 using test::temp_dir;
 
 std::filesystem::path data(const std::string& name) { return source_dir() / "tests" / "data" / name; }
-
-// The message of the InputError that loading `file` throws, or "(no error)".
-std::string load_error(const std::filesystem::path& file)
-{
-    try {
-        load_mesh(file);
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
 
 double triangle_area_sum(const Mesh& m)
 {
@@ -110,10 +100,10 @@ TEST(MeshLoader, LoadsBinaryPly)
     std::string bad = header_and_vertices;
     const int32_t out_of_range[3] = {0, 1, 5};
     bad.append(reinterpret_cast<const char*>(out_of_range), sizeof out_of_range);
-    std::string message = load_error(test::write_file(dir / "bad.ply", bad));
+    std::string message = mesh_load_error(test::write_file(dir / "bad.ply", bad));
     EXPECT_NE(message.find("bad.ply: face 0: vertex_indices: vertex index 5 is out of range"), std::string::npos)
         << message;
-    message = load_error(test::write_file(dir / "short.ply", bytes.substr(0, bytes.size() - 2)));
+    message = mesh_load_error(test::write_file(dir / "short.ply", bytes.substr(0, bytes.size() - 2)));
     EXPECT_NE(message.find("short.ply: face 0: vertex_indices: the file ends early"), std::string::npos)
         << message;
 }
@@ -204,7 +194,7 @@ TEST(MeshLoader, RefusesEachDefectNamingFileFieldAndValue)
     };
     for (const BadMesh& c : cases) {
         SCOPED_TRACE(c.file);
-        const std::string message = load_error(data(c.file));
+        const std::string message = mesh_load_error(data(c.file));
         for (const std::string& part : c.parts)
             EXPECT_NE(message.find(part), std::string::npos) << "message: " << message;
         EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
@@ -216,11 +206,11 @@ TEST(MeshLoader, RefusesEachDefectNamingFileFieldAndValue)
 TEST(MeshLoader, ChecksFloatRangeAndAllowsForwardReferences)
 {
     auto dir = temp_dir();
-    std::string message = load_error(test::write_file(dir / "big.obj", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    std::string message = mesh_load_error(test::write_file(dir / "big.obj", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
     EXPECT_NE(message.find("big.obj: line 1: v: \"1e39\" is not finite (as a float)"), std::string::npos)
         << message;
     // OpenMesh reads numbers with operator>>, which stops at a hexadecimal number's 'x'.
-    message = load_error(test::write_file(dir / "hex.obj", "v 0x1p0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    message = mesh_load_error(test::write_file(dir / "hex.obj", "v 0x1p0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
     EXPECT_NE(message.find("hex.obj: line 1: v: \"0x1p0\" is not a decimal number"), std::string::npos)
         << message;
     Mesh m = load_mesh(test::write_file(dir / "forward.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"));

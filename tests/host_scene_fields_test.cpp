@@ -6,15 +6,17 @@
 #include <nlohmann/json.hpp>
 
 #include "host/scene/scene.h"
+#include "tests/test_support.h"
 
 namespace clshade {
 namespace {
 
-Scene parse(const std::string& text) { return parse_scene(nlohmann::json::parse(text), "scene.json", "/scenes"); }
+using test::parse_scene_text;
 
 TEST(SceneFields, CullIsCarriedPerObjectAndDefaultsToNone)
 {
-    const Scene s = parse(R"({"objects": [{"mesh": "a.obj", "cull": "back"}, {"mesh": "b.obj", "cull": "none"},
+    const Scene s =
+        parse_scene_text(R"({"objects": [{"mesh": "a.obj", "cull": "back"}, {"mesh": "b.obj", "cull": "none"},
                                           {"mesh": "c.obj"}]})");
     ASSERT_EQ(s.objects.size(), 3u);
     EXPECT_TRUE(s.objects[0].cull_back);

@@ -4,19 +4,16 @@
 
 #include "host/common/errors.h"
 #include "host/scene/scene.h"
+#include "tests/test_support.h"
 
 namespace clshade {
 namespace {
 
-Scene parse(const std::string& text)
-{
-    return parse_scene(nlohmann::json::parse(text), "scene.json", "/scenes");
-}
-
+using test::parse_scene_text;
 std::string error_of(const std::string& text)
 {
     try {
-        parse(text);
+        parse_scene_text(text);
     } catch (const InputError& e) {
         return e.what();
     }
@@ -25,7 +22,7 @@ std::string error_of(const std::string& text)
 
 TEST(SceneParser, OnlyObjectsGetsDocumentedDefaults)
 {
-    Scene s = parse(R"({"objects": [{"mesh": "a.obj"}]})");
+    Scene s = parse_scene_text(R"({"objects": [{"mesh": "a.obj"}]})");
     EXPECT_EQ(s.image.width, 1280);
     EXPECT_EQ(s.image.height, 720);
     EXPECT_FALSE(s.camera.has_value());

@@ -10,15 +10,16 @@
 
 #include "host/model/shading_inputs.h"
 #include "host/scene/scene.h"
+#include "tests/test_support.h"
 
 namespace clshade {
 namespace {
 
-Scene parse(const std::string& text) { return parse_scene(nlohmann::json::parse(text), "scene.json", "/scenes"); }
+using test::parse_scene_text;
 
 TEST(ShadingInputs, AmbientIsTheSumOverTheLights)
 {
-    const Scene s = parse(R"({"objects": [{"mesh": "a.obj"}],
+    const Scene s = parse_scene_text(R"({"objects": [{"mesh": "a.obj"}],
         "lights": [{"position": [0, 0, 1, 0], "ambient": [0.1, 0.2, 0.3, 0]},
                    {"position": [1, 0, 0, 0], "ambient": [0.05, 0.05, 0.05, 1]},
                    {"position": [0, 1, 0, 0], "ambient": [0, 0, 0, 0]}]})");
@@ -34,7 +35,7 @@ TEST(ShadingInputs, AmbientIsTheSumOverTheLights)
 // (0, 0, -1) + (3, 0, 0) = (3, 0, -1).
 TEST(ShadingInputs, WorldSpaceDirectionsIgnoreTheViewTranslationAndPointsDoNot)
 {
-    const Scene s = parse(R"({"objects": [{"mesh": "a.obj"}],
+    const Scene s = parse_scene_text(R"({"objects": [{"mesh": "a.obj"}],
         "lights": [{"position": [1, 0, 0, 0], "space": "world"},
                    {"position": [1, 0, 0, 1], "space": "world"}]})");
     const glm::dmat4 view = glm::translate(glm::dmat4(1), glm::dvec3(3, 0, 0)) *

@@ -22,6 +22,8 @@
 namespace clshade {
 namespace {
 
+using test::scene_error;
+using test::scene_with_materials;
 // The build options of a variant with only the texture flags set.
 std::string texture_options(const SceneTextures* textures)
 {
@@ -332,21 +334,6 @@ TEST(TextureMaterials, RasterizerShowsWhatLiesBehindADiscardedFragment)
 
 // ---- Scene fields -------------------------------------------------------------------
 
-std::string scene_error(const nlohmann::json& doc)
-{
-    try {
-        parse_scene(doc, "scene.json", "/s");
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
-
-nlohmann::json with_material(const std::string& material)
-{
-    return nlohmann::json::parse(R"({"objects": [{"mesh": "m.obj"}], "materials": [)" + material + "]}");
-}
-
 TEST(TextureScene, FieldsAndDefaults)
 {
     Scene s = scene_of(R"([{"name": "a", "base_map": "tex/a.png"},
@@ -380,7 +367,7 @@ TEST(TextureScene, BadThresholdNamesTheMaterialAndTheFile)
 {
     for (double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN(),
                        std::numeric_limits<double>::infinity()}) {
-        nlohmann::json doc = with_material(R"({"name": "stripes", "mask_map": "m.png"})");
+        nlohmann::json doc = scene_with_materials(R"({"name": "stripes", "mask_map": "m.png"})");
         doc["materials"][0]["mask_threshold"] = bad;
         std::string e = scene_error(doc);
         EXPECT_NE(e.find("scene.json: materials[0].mask_threshold (material \"stripes\")"), std::string::npos) << e;
@@ -420,7 +407,7 @@ TEST(TextureScene, FieldsWithoutTheirMapAndBadValuesAreErrors)
              Case{R"({"name": "m", "base_map": "a.png", "second_map": "b.png", "combine": "sub"})", "expected one of \"multiply\" \"add\""},
              Case{R"({"name": "m", "base_map": "a.png", "normal_mpa": "n.png"})", "materials[0].normal_mpa: unknown key"},
          }) {
-        std::string e = scene_error(with_material(c.material));
+        std::string e = scene_error(scene_with_materials(c.material));
         EXPECT_NE(e.find(c.message), std::string::npos) << c.material << "\n  -> " << e;
         EXPECT_EQ(e.rfind("scene.json: ", 0), 0u) << e;
     }
@@ -482,7 +469,7 @@ TEST(TextureLoading, GreyGreyAlphaRgbaJpegAndExr)
     EXPECT_EQ(j.rgba[3], 1.0f);
 }
 
-std::string load_error(const std::filesystem::path& file)
+std::string texture_load_error(const std::filesystem::path& file)
 {
     try {
         load_texture(file, "scene.json: materials[0] \"brick\".base_map");
@@ -507,7 +494,7 @@ TEST(TextureLoading, BadFilesNameTheMaterialAndTheFile)
     for (const Case& c : {Case{"missing.png", "no such file"}, Case{"empty.png", "the file is empty (0 bytes)"},
                           Case{"garbage.png", "cannot read the image"}, Case{"folder.png", "not a regular file"},
                           Case{"nan.exr", "expected finite values"}}) {
-        std::string e = load_error(dir / c.file);
+        std::string e = texture_load_error(dir / c.file);
         EXPECT_NE(e.find("materials[0] \"brick\".base_map"), std::string::npos) << e;
         EXPECT_NE(e.find((dir / c.file).string()), std::string::npos) << e;
         EXPECT_NE(e.find(c.why), std::string::npos) << e;

@@ -107,7 +107,7 @@ TexturedScene textured_scene(const char* materials, Precision precision = Precis
     return t;
 }
 
-ErrorReport kernel_error(const GBuffer& g, const ShadingInputs& inputs, std::string* variant = nullptr)
+ErrorReport texture_kernel_error(const GBuffer& g, const ShadingInputs& inputs, std::string* variant = nullptr)
 {
     PixelShader shader(test::runtime());
     Image image;
@@ -123,7 +123,7 @@ TEST(TextureKernel, MatchesTheDoubleReferenceInEveryMode)
     TexturedScene t = textured_scene(kMaterials);
     const GBuffer g = surface(203, 97, static_cast<int>(t.scene.materials.size()));
     std::string variant;
-    ErrorReport e = kernel_error(g, t.inputs, &variant);
+    ErrorReport e = texture_kernel_error(g, t.inputs, &variant);
     EXPECT_NE(variant.find("-DCLS_TEXTURES -DCLS_TEX_RGBA8 -DCLS_TEX_SECOND"), std::string::npos) << variant;
     EXPECT_EQ(e.samples, static_cast<size_t>(203 * 97));
     EXPECT_EQ(e.non_finite, 0u);
@@ -139,7 +139,7 @@ TEST(TextureKernel, FloatTexelsMatchTheReference)
     ASSERT_FALSE(t.inputs.textures->rgba8);
     const GBuffer g = surface(203, 97, static_cast<int>(t.scene.materials.size()));
     std::string variant;
-    ErrorReport e = kernel_error(g, t.inputs, &variant);
+    ErrorReport e = texture_kernel_error(g, t.inputs, &variant);
     EXPECT_EQ(variant.find("CLS_TEX_RGBA8"), std::string::npos) << variant;
     std::printf("float texels, 8 materials: max_abs %.3g\n", e.max_abs);
     EXPECT_LT(e.max_abs, 1e-5);
@@ -155,7 +155,7 @@ TEST(TextureKernel, OneMaterialPerModeMatchesTheReference)
         TexturedScene t = textured_scene(("[" + m.dump() + "]").c_str());
         const GBuffer g = surface(131, 67, 1);
         std::string variant;
-        ErrorReport e = kernel_error(g, t.inputs, &variant);
+        ErrorReport e = texture_kernel_error(g, t.inputs, &variant);
         EXPECT_NE(variant.find("-DCLS_SINGLE_MATERIAL"), std::string::npos);
         EXPECT_LT(e.max_abs, 1e-5) << m.dump();
     }
@@ -167,7 +167,7 @@ TEST(TextureKernel, DoublePrecisionKernelMatchesTheReference)
         GTEST_SKIP() << "the device has no cl_khr_fp64";
     TexturedScene t = textured_scene(kMaterials, Precision::Double);
     const GBuffer g = surface(97, 61, static_cast<int>(t.scene.materials.size()));
-    ErrorReport e = kernel_error(g, t.inputs);
+    ErrorReport e = texture_kernel_error(g, t.inputs);
     std::printf("double kernel vs reference: max_abs %.3g\n", e.max_abs);
     EXPECT_LT(e.max_abs, 1e-6); // the float output's rounding
 }
@@ -204,7 +204,7 @@ TEST(TextureKernel, UntexturedAndMaskOnlyScenesBuildNoTextureCode)
     EXPECT_EQ(variant_options(masked.inputs, false, false).find("CLS_TEX"), std::string::npos);
     // And the masked-only scene's kernel shades as the plain one does.
     const GBuffer g = surface(48, 16, 1);
-    EXPECT_LT(kernel_error(g, masked.inputs).max_abs, 1e-5);
+    EXPECT_LT(texture_kernel_error(g, masked.inputs).max_abs, 1e-5);
 }
 
 // ---- The whole pipeline: a masked quad in front of a coloured quad -------------------

@@ -102,6 +102,63 @@ int run_command(const std::string& command, std::string* output)
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+CliRun run_clshade(const std::string& arguments)
+{
+    CliRun r;
+    r.status = run_command(std::string(clshade_binary()) + " " + arguments, &r.output);
+    return r;
+}
+
+std::string input_error_of(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+std::string mesh_load_error(const std::filesystem::path& file)
+{
+    return input_error_of([&] { load_mesh(file); });
+}
+
+Scene parse_scene_text(const std::string& text)
+{
+    return parse_scene(nlohmann::json::parse(text), "scene.json", "/scenes");
+}
+
+std::string scene_error(const nlohmann::json& doc)
+{
+    return input_error_of([&] { parse_scene(doc, "scene.json", "/s"); });
+}
+
+nlohmann::json scene_with_materials(const std::string& materials_json)
+{
+    return nlohmann::json::parse(R"({"objects": [{"mesh": "m.obj"}], "materials": [)" + materials_json + "]}");
+}
+
+Rgba8Pixels read_rgba8(const std::filesystem::path& file)
+{
+    Rgba8Pixels p;
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(file.string(), &config);
+    if (!in) {
+        ADD_FAILURE() << "cannot read " << file << ": " << OIIO::geterror();
+        return p;
+    }
+    EXPECT_EQ(in->spec().nchannels, 4) << file;
+    if (in->spec().nchannels != 4)
+        return p;
+    p.width = in->spec().width;
+    p.height = in->spec().height;
+    p.data.resize(static_cast<size_t>(p.width) * p.height * 4);
+    EXPECT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, p.data.data())) << file;
+    return p;
+}
+
 int clshade_in(const std::filesystem::path& work, const std::string& args, std::string* output, const std::string& env)
 {
     return run_command("cd '" + work.string() + "' && " + env + " '" + clshade_binary() + "' " + args, output);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,42 @@ inline const char* clshade_binary() { return CLSHADE_BINARY; }
 // ("NAME=value ..."); returns its exit status and puts stdout and stderr in *output.
 int clshade_in(const std::filesystem::path& work, const std::string& args, std::string* output = nullptr,
                const std::string& env = "");
+// `clshade ARGUMENTS` run from the current folder: its exit status and its stdout + stderr.
+struct CliRun {
+    int status;
+    std::string output;
+};
+CliRun run_clshade(const std::string& arguments);
+
+// The message of the InputError that `f` throws, or "(no error)" when it throws none.
+std::string input_error_of(const std::function<void()>& f);
+
+// The message of the InputError that loading mesh `file` throws, or "(no error)".
+std::string mesh_load_error(const std::filesystem::path& file);
+
+// The scene in JSON `text`, read as the file /scenes/scene.json.
+Scene parse_scene_text(const std::string& text);
+
+// The message of the InputError that reading scene `doc` as /s/scene.json throws, or "(no error)".
+std::string scene_error(const nlohmann::json& doc);
+
+// A scene document of one object (m.obj) and the materials `materials_json` (JSON objects
+// separated by commas).
+nlohmann::json scene_with_materials(const std::string& materials_json);
+
+// An 8-bit RGBA image file's pixels as stored (alpha not multiplied in), top row first; fails
+// the test when the file cannot be read or has not 4 channels.
+struct Rgba8Pixels {
+    int width = 0, height = 0;
+    std::vector<uint8_t> data;
+    const uint8_t* at(int x, int y) const { return &data[(static_cast<size_t>(y) * width + x) * 4]; }
+};
+Rgba8Pixels read_rgba8(const std::filesystem::path& file);
+
+// The share of pixels whose coverage (drawn or background) may differ from llvmpipe's in the
+// OpenGL agreement tests: edge pixels where the two rasterizers' rounding differs.
+constexpr double kMaxCoverageMismatch = 0.005;
+
 inline std::filesystem::path source_dir() { return CLSHADE_SOURCE_DIR; }
 // The independent OpenGL (Mesa llvmpipe) renderer bench/glref; empty when not built.
 inline std::string glref_binary() { return CLSHADE_GLREF_BINARY; }
