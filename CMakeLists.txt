@@ -30,6 +30,17 @@ pkg_check_modules(libisal REQUIRED IMPORTED_TARGET libisal)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# Every target compiles its files eight to a translation unit (a unity build): the headers
+# and templates they share (JSON, OpenCL's C++ bindings, GoogleTest, OpenMesh) are parsed,
+# instantiated and optimised once per eight files. On 2 cores this takes the host libraries
+# from 237 s of compiler time to 131 s and the tests from 324 s to 183 s (bench/README.md,
+# "Build time"). The files of a target share one namespace: a file's local names are unique
+# in its target. -DCMAKE_UNITY_BUILD=OFF compiles file by file.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+
 add_library(clshade_warnings INTERFACE)
 target_compile_options(clshade_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 if(CLSHADE_SANITIZE)

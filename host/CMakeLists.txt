@@ -45,6 +45,17 @@ add_library(clshade_model STATIC
   texture/sampling.cpp
   texture/texture.cpp
   texture/uv_generation.cpp)
+# The files with the hot loops (mesh readers, rasterizer, encoders, texture sampling and
+# conversion, the host side of the shaders, the double reference, image differences) are
+# compiled each on its own, as they were measured, outside the unity build (top
+# CMakeLists.txt): in a unity translation unit GCC inlines differently, and reading the
+# bunny's OBJ took 28.3 ms against 23.3 ms (best of 7, clshade-bench-mesh, alternating).
+set_source_files_properties(
+  gbuffer/gbuffer.cpp image/image_diff.cpp image/image_encode.cpp image/exr_encode.cpp image/zlib_stream.cpp
+  mesh/mesh_obj.cpp mesh/mesh_off.cpp mesh/mesh_ply.cpp mesh/mesh_raw.cpp mesh/mesh_stl.cpp mesh/tangents.cpp
+  raster/coverage.cpp raster/rasterizer.cpp reference/reference.cpp reference/mapping_reference.cpp
+  texture/sampling.cpp texture/texture.cpp shade/pixel_shader.cpp shade/vertex_shader.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(clshade_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(clshade_model BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common/no_opencl)
 target_compile_definitions(clshade_model PUBLIC GLM_FORCE_XYZW_ONLY PRIVATE CLSHADE_MODEL_LAYER)

@@ -37,16 +37,14 @@ foreach(tier ${CLSHADE_TEST_TIERS})
     add_executable(${tier}_tests ${sources})
     target_link_libraries(${tier}_tests PRIVATE clshade_test_support GTest::gtest_main clshade_warnings)
     # Compile time, which CI pays twice (release and sanitizer builds): the headers every
-    # test file includes are parsed once per executable (a precompiled header); the test
-    # files are compiled eight to a translation unit (a unity build), so the templates they
-    # share (GoogleTest's, JSON's) are instantiated and optimised once per eight files, not
-    # once per file; and the tests' own code, which checks results rather than setting
-    # speed, is compiled with CLSHADE_TEST_CODE_FLAGS (the code under test keeps the build's
-    # own flags). In a unity build the files of a tier share one namespace: a helper's name
-    # is unique in its tier, and a helper two files need lives in test_support.h.
+    # test file includes are parsed once per executable (a precompiled header), the files
+    # of a tier are compiled eight to a translation unit (the unity build of the top
+    # CMakeLists.txt: a helper's name is unique in its tier, and a helper two files need
+    # lives in test_support.h), and the tests' own code, which checks results rather than
+    # setting speed, is compiled with CLSHADE_TEST_CODE_FLAGS (the code under test keeps
+    # the build's own flags).
     target_precompile_headers(${tier}_tests PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <filesystem>
                               <string> <vector> <map> <fstream> <sstream> <cmath>)
-    set_target_properties(${tier}_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
     target_compile_options(${tier}_tests PRIVATE ${test_code_flags})
     if(tier STREQUAL "cli")
       add_dependencies(${tier}_tests clshade)

@@ -45,7 +45,7 @@ std::string shown(const json& j)
 }
 
 // 64-bit FNV-1a, as 16 hex digits: identifies parameters, not a security hash.
-std::string fnv1a(const std::string& text)
+std::string text_hash(const std::string& text)
 {
     uint64_t h = 0xcbf29ce484222325ull;
     for (unsigned char c : text) {
@@ -144,7 +144,7 @@ ResolvedJob resolve_job(const JobFile& jf, const BatchJob& job, bool reference)
                       {"space", space == Space::World ? "world" : "view"},
                       {"materials", materials}};
     r.full_render = r.full_render || r.scene.shading.mode != ShadingMode::Pixel;
-    r.geometry = fnv1a(dump(key));
+    r.geometry = text_hash(dump(key));
 
     // The meshes' sizes and times stand for their contents: an edited mesh reruns.
     std::string stamps;
@@ -155,7 +155,7 @@ ResolvedJob resolve_job(const JobFile& jf, const BatchJob& job, bool reference)
         stamps += o.mesh.string() + ":" + std::to_string(ec ? 0 : size) + ":" +
                   std::to_string(ec ? 0 : time.time_since_epoch().count()) + ";";
     }
-    r.hash = fnv1a(dump(r.document) + "\n" + jf.base_dir.string() + "\n" + job.output + "\n" +
+    r.hash = text_hash(dump(r.document) + "\n" + jf.base_dir.string() + "\n" + job.output + "\n" +
                    (reference ? "reference" : "") + "\n" + stamps);
     return r;
 }

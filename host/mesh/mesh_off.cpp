@@ -16,11 +16,11 @@ using mesh_text::checked_coordinate;
 using mesh_text::quoted;
 
 // The first line's keyword: which optional fields each vertex carries.
-struct OffHeader {
+struct OffFields {
     bool texcoords = false, colours = false, normals = false;
 };
 
-RawMesh read_off_binary(std::string_view text, size_t at, const OffHeader& h, const std::string& name)
+RawMesh read_off_binary(std::string_view text, size_t at, const OffFields& h, const std::string& name)
 {
     // Little-endian uint32 counts, then per vertex x y z [normal] [colour: 3 x uint32]
     // [u v] as float32, then per face a uint32 count and that many uint32 indices.
@@ -91,7 +91,7 @@ RawMesh read_off(std::string_view text, const std::string& name)
     // (position first), then one face per line ("k i0 ... ik-1 [colour]").
     enum { Header, Counts, Vertices, Faces, Done } state = Header;
     long long vertices = 0, faces = 0, seen = 0;
-    OffHeader h;
+    OffFields h;
     RawMesh raw;
     size_t values = 0; // numbers a vertex line needs
     std::vector<std::string_view> t;

@@ -8,7 +8,7 @@
 namespace clshade {
 namespace {
 
-constexpr uint32_t kNone = UINT32_MAX;
+constexpr uint32_t kNoVertex = UINT32_MAX;
 constexpr uint32_t kRepeated = UINT32_MAX - 1; // a stamp: this polygon has used the position
 
 uint32_t bits(float f)
@@ -49,7 +49,7 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
     const bool materials = !raw.polygon_material.empty();
     uint32_t polygon_material = 0; // the material of the polygon being emitted
 
-    std::vector<uint32_t> first(n, kNone); // the first output vertex of each position
+    std::vector<uint32_t> first(n, kNoVertex); // the first output vertex of each position
     std::vector<uint32_t> stamp;           // the last polygon that used each position (not for triangles)
     std::vector<uint32_t> source;          // the position of each output vertex
     // Output vertices of a position after its first, one per other texture coordinate.
@@ -101,7 +101,7 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
             const uint32_t v[3] = {a, b, c};
             for (int k = 0; k < 3; ++k) {
                 out[k] = first[v[k]];
-                if (out[k] == kNone)
+                if (out[k] == kNoVertex)
                     out[k] = first[v[k]] = add(v[k], vertex_uvs ? raw.uvs[v[k]] : glm::vec2(0));
             }
             emit(out[0], out[1], out[2]);
@@ -109,7 +109,7 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
         }
         polygon.clear();
         if (stamp.empty())
-            stamp.assign(n, kNone);
+            stamp.assign(n, kNoVertex);
         size_t distinct = 0;
         for (uint32_t c = begin; c < end; ++c) {
             const uint32_t v = raw.corners[c];
@@ -128,7 +128,7 @@ Mesh build_mesh(RawMesh& raw, const std::string& file)
             stamp[v] = kRepeated;
             const glm::vec2 uv = corner_uvs ? raw.corner_uvs[c] : vertex_uvs ? raw.uvs[v] : glm::vec2(0);
             uint32_t out = first[v];
-            if (out == kNone) {
+            if (out == kNoVertex) {
                 out = first[v] = add(v, uv);
             } else if (corner_uvs && (bits(mesh.uvs[out].x) != bits(uv.x) || bits(mesh.uvs[out].y) != bits(uv.y))) {
                 auto [it, inserted] = splits.try_emplace(Corner{v, bits(uv.x), bits(uv.y)}, 0);
