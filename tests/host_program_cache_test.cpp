@@ -1,6 +1,8 @@
 // clshade's program cache (host/opencl/program_cache.h) on its own: an entry is found only
-// under exactly the key it was stored with, a damaged or foreign file is a miss, and a
-// cache that cannot write says so without throwing.
+// under exactly the key it was stored with, a damaged or foreign file is a miss, a cache
+// that cannot write says so without throwing, and the folder keeps to its size by
+// removing the least recently used entries.
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -83,6 +85,50 @@ TEST(ProgramCache, AFolderThatCannotBeMadeIsAMissNotAnError)
     EXPECT_FALSE(cache.store("k", kBinary));
     EXPECT_FALSE(cache.find("k"));
     EXPECT_TRUE(fs::is_regular_file(file));
+}
+
+TEST(ProgramCache, StoringBeyondItsSizeRemovesTheLeastRecentlyUsedEntries)
+{
+    const fs::path folder = test::temp_dir() / "cache";
+    const std::string a = ProgramCache::key("d", "", "a"), b = ProgramCache::key("d", "", "b"),
+                      c = ProgramCache::key("d", "", "c");
+    const std::vector<unsigned char> binary(1000, 'x'); // every entry the same size
+    ASSERT_TRUE(ProgramCache(folder).store(a, binary));
+    const uintmax_t entry_bytes = fs::file_size(ProgramCache(folder).entry(a));
+
+    const ProgramCache cache(folder, entry_bytes * 5 / 2); // room for two entries
+    ASSERT_TRUE(cache.store(b, binary));
+    EXPECT_TRUE(fs::exists(cache.entry(a)));
+    const auto now = fs::file_time_type::clock::now();
+    fs::last_write_time(cache.entry(a), now - std::chrono::seconds(300));
+    fs::last_write_time(cache.entry(b), now - std::chrono::seconds(200));
+    // Finding a makes it the most recently used: storing c removes b, the oldest.
+    ASSERT_TRUE(cache.find(a));
+    ASSERT_TRUE(cache.store(c, binary));
+    EXPECT_TRUE(cache.find(a));
+    EXPECT_FALSE(fs::exists(cache.entry(b)));
+    EXPECT_TRUE(cache.find(c));
+
+    // An entry larger than the whole size is kept, alone: the one just stored never goes.
+    const std::string d = ProgramCache::key("d", "", "d");
+    ASSERT_TRUE(cache.store(d, std::vector<unsigned char>(entry_bytes * 3, 'y')));
+    EXPECT_TRUE(cache.find(d));
+    EXPECT_FALSE(fs::exists(cache.entry(a)));
+    EXPECT_FALSE(fs::exists(cache.entry(c)));
+}
+
+TEST(ProgramCache, AStoreRemovesTemporaryFilesLeftAnHourAgoOnly)
+{
+    const ProgramCache cache(test::temp_dir() / "cache");
+    const fs::path stale = test::write_file(cache.folder() / "00000000000000aa.bin.tmp.host.1.0", "half");
+    const fs::path fresh = test::write_file(cache.folder() / "00000000000000bb.bin.tmp.host.2.0", "half");
+    const fs::path other = test::write_file(cache.folder() / "notes.txt", "not an entry");
+    fs::last_write_time(stale, fs::file_time_type::clock::now() - std::chrono::minutes(61));
+    fs::last_write_time(other, fs::file_time_type::clock::now() - std::chrono::hours(48));
+    ASSERT_TRUE(cache.store(ProgramCache::key("d", "", "a"), kBinary));
+    EXPECT_FALSE(fs::exists(stale));
+    EXPECT_TRUE(fs::exists(fresh)); // another process may be writing it
+    EXPECT_TRUE(fs::exists(other));
 }
 
 // Sets an environment variable (or unsets it: nullptr) for a scope, then puts it back.

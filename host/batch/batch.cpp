@@ -24,6 +24,7 @@
 #include "host/common/timing.h"
 #include "host/common/errors.h"
 #include "host/common/file_names.h"
+#include "host/common/fnv1a.h"
 #include "host/image/image.h"
 #include "host/batch/progress.h"
 #include "host/render/memory_budget.h"
@@ -44,16 +45,11 @@ std::string shown(const json& j)
     return s.size() > 60 ? s.substr(0, 57) + "..." : s;
 }
 
-// 64-bit FNV-1a, as 16 hex digits: identifies parameters, not a security hash.
+// FNV-1a of the text, as 16 hex digits: identifies parameters.
 std::string text_hash(const std::string& text)
 {
-    uint64_t h = 0xcbf29ce484222325ull;
-    for (unsigned char c : text) {
-        h ^= c;
-        h *= 0x100000001b3ull;
-    }
     char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
     return hex;
 }
 
@@ -637,11 +633,15 @@ std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, c
     return plan;
 }
 
+namespace {
+
 // What the prepare stage remembers between jobs: the last geometry and its G-buffer.
 struct PrepareState {
     std::string last_geometry, last_error;
     std::shared_ptr<const Raster> last_raster;
 };
+
+} // namespace
 
 // Stage 1 for one job: resolve its scene and rasterize its geometry, or share the last one.
 std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const BatchOptions& options, Renderer& renderer,

@@ -1,6 +1,8 @@
 #include "host/opencl/program_cache.h"
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -10,22 +12,15 @@
 
 #include <unistd.h>
 
+#include "host/common/fnv1a.h"
+
 namespace clshade {
 namespace {
 
 constexpr const char* kMagic = "clshade program 1";
 
-// FNV-1a, 64 bits: the entry's file name (from the key) and its binary's checksum.
-template <typename Bytes>
-uint64_t fnv1a(const Bytes& bytes)
-{
-    uint64_t h = 14695981039346656037ull;
-    for (unsigned char c : bytes) {
-        h ^= c;
-        h *= 1099511628211ull;
-    }
-    return h;
-}
+// A temporary file this old is one that a killed process left.
+constexpr auto kStaleTemporary = std::chrono::hours(1);
 
 } // namespace
 
@@ -87,6 +82,9 @@ std::optional<std::vector<unsigned char>> ProgramCache::find(const std::string& 
         !in.read(reinterpret_cast<char*>(binary.data()), static_cast<std::streamsize>(binary_bytes)) ||
         in.peek() != std::char_traits<char>::eof() || binary.empty() || fnv1a(binary) != checksum)
         return std::nullopt;
+    // The modification time marks the entry as used now: trim() removes the least recently
+    // used first. A folder this process cannot write keeps its times.
+    std::filesystem::last_write_time(file, std::filesystem::file_time_type::clock::now(), ec);
     return binary;
 }
 
@@ -115,10 +113,48 @@ bool ProgramCache::store(const std::string& key, const std::vector<unsigned char
         }
     }
     std::filesystem::rename(temporary, file, ec);
-    if (!ec)
-        return true;
-    std::filesystem::remove(temporary, ec);
-    return false;
+    if (ec) {
+        std::filesystem::remove(temporary, ec);
+        return false;
+    }
+    trim(file);
+    return true;
+}
+
+void ProgramCache::trim(const std::filesystem::path& keep) const
+{
+    struct Entry {
+        std::filesystem::file_time_type used;
+        uintmax_t bytes;
+        std::filesystem::path file;
+    };
+    std::vector<Entry> entries;
+    uintmax_t total = 0;
+    std::error_code ec;
+    const auto now = std::filesystem::file_time_type::clock::now();
+    for (const auto& e : std::filesystem::directory_iterator(folder_, ec)) {
+        std::error_code stat_ec;
+        const std::string name = e.path().filename().string();
+        const auto used = e.last_write_time(stat_ec);
+        const uintmax_t bytes = e.file_size(stat_ec);
+        if (stat_ec || !e.is_regular_file(stat_ec))
+            continue;
+        if (name.find(".bin.tmp.") != std::string::npos) {
+            if (now - used > kStaleTemporary)
+                std::filesystem::remove(e.path(), stat_ec);
+        } else if (e.path().extension() == ".bin") {
+            total += bytes;
+            if (e.path() != keep)
+                entries.push_back({used, bytes, e.path()});
+        }
+    }
+    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.used < b.used; });
+    for (const Entry& e : entries) {
+        if (total <= max_bytes_)
+            break;
+        if (std::filesystem::remove(e.file, ec))
+            total -= e.bytes;
+    }
 }
 
 } // namespace clshade
