@@ -32,10 +32,10 @@ find_package(CLI11 REQUIRED)
 
 # Every target compiles its files eight to a translation unit (a unity build): the headers
 # and templates they share (JSON, OpenCL's C++ bindings, GoogleTest, OpenMesh) are parsed,
-# instantiated and optimised once per eight files. On 2 cores this takes the host libraries
-# from 237 s of compiler time to 131 s and the tests from 324 s to 183 s (bench/README.md,
-# "Build time"). The files of a target share one namespace: a file's local names are unique
-# in its target. -DCMAKE_UNITY_BUILD=OFF compiles file by file.
+# instantiated and optimised once per eight files. In a fresh release build on 2 cores the
+# compiler's time went from 822 s to 577 s (README, "How long"). The files of a target
+# share one namespace: a file's local names are unique in its target. Files with hot loops
+# are left out (host/CMakeLists.txt). -DCMAKE_UNITY_BUILD=OFF compiles file by file.
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
 endif()

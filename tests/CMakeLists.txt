@@ -55,7 +55,21 @@ foreach(tier ${CLSHADE_TEST_TIERS})
     # The tests share PoCL's kernel cache and clshade's program cache with every other
     # run of this user (both keyed by everything a program depends on), so the sanitizer
     # build's tests find the programs the release build's tests kept.
-    gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
+    if(tier STREQUAL "kernel")
+      # The kernel tests run as two processes, GoogleTest's shards of the whole tier, not
+      # as a process per test: the first program a process builds costs PoCL 1.3 s more
+      # than the next (it loads its 9 MB kernel library), and with empty caches the tier
+      # took 304 s of CPU as 63 processes against 227 s as one. A failure names its test
+      # in the output; `build/tests/kernel_tests --gtest_filter=NAME` runs one test. The
+      # shards start first (COST): they are the longest.
+      foreach(shard 0 1)
+        add_test(NAME KernelTier.Shard${shard}Of2 COMMAND kernel_tests)
+        set_tests_properties(KernelTier.Shard${shard}Of2 PROPERTIES LABELS kernel COST 1000
+                             ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}")
+      endforeach()
+    else()
+      gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
+    endif()
   endif()
 endforeach()
 

@@ -96,7 +96,8 @@ TEST(MappingCli, EveryTechniqueRendersAndReportsItsErrorAgainstTheReference)
 {
     // The error against the double reference (tests/kernel_mapping_test.cpp for the
     // tolerances): float rounding for the techniques without a search; occlusion and
-    // relief may move a few pixels by a layer, so their bound is on the RMS error.
+    // relief may move a few pixels by a layer, so their bound is on the RMS error. The
+    // image is float (EXR), which the error is measured on: one kernel build per technique.
     const fs::path dir = mapping_dir();
     struct Case {
         json material;
@@ -113,7 +114,7 @@ TEST(MappingCli, EveryTechniqueRendersAndReportsItsErrorAgainstTheReference)
          }) {
         json material = base;
         material.update(c.material);
-        const json stats = render_stats(dir, mapped_scene(material), "out.png", "--reference");
+        const json stats = render_stats(dir, mapped_scene(material), "out.exr", "--reference");
         ASSERT_FALSE(stats.is_null());
         const std::string technique = c.material["mapping"];
         EXPECT_NE(stats["variant"].get<std::string>().find(c.flag), std::string::npos) << stats["variant"];
