@@ -30,7 +30,8 @@ pkg_check_modules(libisal REQUIRED IMPORTED_TARGET libisal)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# Every target compiles its files eight to a translation unit (a unity build): the headers
+# Every target compiles its files eight to a translation unit (a unity build, CMake's
+# default batch; -DCMAKE_UNITY_BUILD_BATCH_SIZE sets another): the headers
 # and templates they share (JSON, OpenCL's C++ bindings, GoogleTest, OpenMesh) are parsed,
 # instantiated and optimised once per eight files. In a fresh release build on 2 cores the
 # compiler's time went from 822 s to 577 s (README, "How long"). The files of a target
@@ -39,7 +40,6 @@ find_package(CLI11 REQUIRED)
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
 endif()
-set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 
 add_library(clshade_warnings INTERFACE)
 target_compile_options(clshade_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)

@@ -73,25 +73,29 @@ case "${1:-}" in
     (cd build && ctest --output-on-failure -j2)
     stage_done "the tests"
     # The Slurm test mostly waits on Slurm's scheduling: it runs beside the sanitizer build,
-    # its output kept and shown when it ends.
+    # its output kept and shown after the sanitizer stage (or when build.sh stops early).
     echo "build.sh: the Slurm recipe on a real Slurm (tests/slurm/run_slurm_test.sh), beside the next stage"
     slurm_log=$(mktemp /tmp/clshade-slurm-log.XXXXXX)
-    slurm_started=$SECONDS
     (
       status=0
       bash tests/slurm/run_slurm_test.sh >"$slurm_log" 2>&1 || status=$?
-      echo "exit $status after $((SECONDS - slurm_started)) s" >>"$slurm_log"
+      echo "$status" >"$slurm_log.status"
     ) &
     slurm_pid=$!
+    slurm_report() {
+      wait "$slurm_pid" || true
+      cat "$slurm_log"
+      slurm_status=$(cat "$slurm_log.status" 2>/dev/null || echo "none")
+      rm -f "$slurm_log" "$slurm_log.status"
+    }
+    trap 'slurm_report' EXIT
     echo "build.sh: the tests again under AddressSanitizer + UndefinedBehaviorSanitizer (clang)"
     sh tests/run_sanitizers.sh
     stage_done "the sanitizer build and tests"
-    wait "$slurm_pid"
-    cat "$slurm_log"
-    slurm_result=$(tail -n 1 "$slurm_log")
-    rm -f "$slurm_log"
-    echo "build.sh: the Slurm test: $slurm_result"
-    case "$slurm_result" in "exit 0 "*) ;; *) exit 1 ;; esac
+    trap - EXIT
+    slurm_report
+    echo "build.sh: the Slurm test exited with status $slurm_status"
+    [ "$slurm_status" = 0 ] || exit 1
     echo "build.sh: fuzzers, CI mode (fuzz/run_fuzzers.sh: fixed seed and number of runs)"
     sh fuzz/run_fuzzers.sh
     stage_done "the fuzzers"

@@ -26,8 +26,7 @@ std::filesystem::path write_scene(const std::filesystem::path& dir, const std::s
                                             (shading.empty() ? "" : ",\n  \"shading\": " + shading) + "\n}\n");
 }
 
-
-int render(const std::string& args, std::string* output)
+int run_render(const std::string& args, std::string* output)
 {
     return run_command(std::string(clshade_binary()) + " render " + args, output);
 }
@@ -37,9 +36,9 @@ TEST(CliCompare, WritesThePerPixelAndGouraudImagesTheHeatMapAndTheStatistics)
     const auto dir = temp_dir();
     const auto scene = write_scene(dir);
     std::string out;
-    ASSERT_EQ(render(scene.string() + " -o " + (dir / "out.png").string() + " --mode compare --stats " +
-                         (dir / "stats.json").string(),
-                     &out),
+    ASSERT_EQ(run_render(scene.string() + " -o " + (dir / "out.png").string() + " --mode compare --stats " +
+                             (dir / "stats.json").string(),
+                         &out),
               0)
         << out;
     for (const char* name : {"out.png", "out.vertex.png", "out.diff.png", "stats.json"})
@@ -81,7 +80,7 @@ TEST(CliCompare, ExrOutputKeepsItsExtensionForTheGouraudImage)
     const auto dir = temp_dir();
     const auto scene = write_scene(dir);
     std::string out;
-    ASSERT_EQ(render(scene.string() + " -o " + (dir / "out.exr").string() + " --mode compare", &out), 0) << out;
+    ASSERT_EQ(run_render(scene.string() + " -o " + (dir / "out.exr").string() + " --mode compare", &out), 0) << out;
     EXPECT_TRUE(std::filesystem::exists(dir / "out.exr"));
     EXPECT_TRUE(std::filesystem::exists(dir / "out.vertex.exr"));
     EXPECT_TRUE(std::filesystem::exists(dir / "out.diff.png"));
@@ -92,9 +91,9 @@ TEST(CliCompare, VertexModeReportsTheKernelsErrorAgainstTheDoubleReference)
     const auto dir = temp_dir();
     const auto scene = write_scene(dir);
     std::string out;
-    ASSERT_EQ(render(scene.string() + " -o " + (dir / "v.exr").string() + " --mode vertex --reference --stats " +
-                         (dir / "stats.json").string(),
-                     &out),
+    ASSERT_EQ(run_render(scene.string() + " -o " + (dir / "v.exr").string() + " --mode vertex --reference --stats " +
+                             (dir / "stats.json").string(),
+                         &out),
               0)
         << out;
     const nlohmann::json stats = test::read_json(dir / "stats.json");
@@ -113,10 +112,10 @@ TEST(CliCompare, TheSceneFileChoosesTheModeAndTheFlagOverridesIt)
     const auto dir = temp_dir();
     const auto scene = write_scene(dir, R"({"mode": "compare"})");
     std::string out;
-    ASSERT_EQ(render(scene.string() + " -o " + (dir / "a.png").string(), &out), 0) << out;
+    ASSERT_EQ(run_render(scene.string() + " -o " + (dir / "a.png").string(), &out), 0) << out;
     EXPECT_TRUE(std::filesystem::exists(dir / "a.vertex.png"));
     EXPECT_TRUE(std::filesystem::exists(dir / "a.diff.png"));
-    ASSERT_EQ(render(scene.string() + " -o " + (dir / "b.png").string() + " --mode pixel", &out), 0) << out;
+    ASSERT_EQ(run_render(scene.string() + " -o " + (dir / "b.png").string() + " --mode pixel", &out), 0) << out;
     EXPECT_TRUE(std::filesystem::exists(dir / "b.png"));
     EXPECT_FALSE(std::filesystem::exists(dir / "b.vertex.png"));
     EXPECT_FALSE(std::filesystem::exists(dir / "b.diff.png"));
@@ -127,7 +126,7 @@ TEST(CliCompare, AnUnknownModeIsRefusedWithoutOutput)
     const auto dir = temp_dir();
     const auto scene = write_scene(dir);
     std::string out;
-    EXPECT_NE(render(scene.string() + " -o " + (dir / "x.png").string() + " --mode gouraud", &out), 0);
+    EXPECT_NE(run_render(scene.string() + " -o " + (dir / "x.png").string() + " --mode gouraud", &out), 0);
     EXPECT_NE(out.find("--mode"), std::string::npos) << out;
     EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }

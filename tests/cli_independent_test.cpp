@@ -100,7 +100,7 @@ struct Rendered {
 };
 
 // Renders `scene` to out.exr (with the G-buffer and the statistics) and to out.png.
-Rendered render(const fs::path& work, const json& scene, const std::string& extra = "")
+Rendered render_scene(const fs::path& work, const json& scene, const std::string& extra = "")
 {
     Rendered r;
     test::write_file(work / "scene.json", scene.dump(2));
@@ -338,7 +338,7 @@ std::string describe(const Agreement& a, const Rendered& r)
 // The assertions every scene shares: enough covered pixels, each within kTolerance of the
 // model (EXR) and one level of its rounded value (PNG; 99.9 % of the bytes exact),
 // uncovered pixels the background, the G-buffer on the analytic surfaces.
-void expect_agreement(const Agreement& a, const Rendered& r, size_t min_covered = 1000)
+void expect_model_agreement(const Agreement& a, const Rendered& r, size_t min_covered = 1000)
 {
     std::printf("  %s\n", describe(a, r).c_str());
     EXPECT_GE(a.covered, min_covered) << describe(a, r);
@@ -364,7 +364,7 @@ json camera(glm::dvec3 eye, glm::dvec3 target = glm::dvec3(0), double fovy = 45,
 
 // The base scene of the variant cases: the unit sphere seen from off-axis, one material
 // and one view-space point light in front of it, every term non-zero.
-json base_scene()
+json independent_scene()
 {
     return {{"image", {{"width", 96}, {"height", 72}, {"background", {0.12, 0.2, 0.32, 1}}}},
             {"camera", camera({0.4, 0.3, 3.2})},
@@ -400,15 +400,15 @@ fs::path independent_work_folder()
 TEST(IndependentModel, NonUniformScaleWithRotationShadesWithTheInverseTransposeNormal)
 {
     const fs::path work = independent_work_folder();
-    json scene = base_scene();
+    json scene = independent_scene();
     scene["image"]["width"] = 128;
     scene["image"]["height"] = 96;
     scene["objects"][0]["transform"] = {{"translate", {0.1, -0.1, 0}}, {"rotate", {1, 1, 0.3, 40}},
                                         {"scale", {1, 1.6, 0.5}}};
     scene["camera"] = camera({0.4, 0.3, 4.5});
-    const Rendered r = render(work, scene);
+    const Rendered r = render_scene(work, scene);
     const Model m = read_model(scene);
-    expect_agreement(compare(m, r), r, 2500);
+    expect_model_agreement(compare(m, r), r, 2500);
 
     // The G-buffer's normal itself points along the analytic one.
     const Picture& g = r.gbuffer;
@@ -442,10 +442,10 @@ class IndependentVariants : public ::testing::TestWithParam<VariantCase> {};
 TEST_P(IndependentVariants, ImageMatchesTheModel)
 {
     const fs::path work = independent_work_folder();
-    json scene = base_scene();
+    json scene = independent_scene();
     GetParam().edit(scene);
-    const Rendered r = render(work, scene);
-    expect_agreement(compare(read_model(scene), r), r);
+    const Rendered r = render_scene(work, scene);
+    expect_model_agreement(compare(read_model(scene), r), r);
 }
 
 const VariantCase kVariantCases[] = {
@@ -541,7 +541,7 @@ TEST(IndependentModel, WorldSpacePointAndDirectionalLightsFollowTheViewMatrix)
     const fs::path work = independent_work_folder();
     for (const char* which : {"point", "directional", "both"}) {
         SCOPED_TRACE(which);
-        json scene = base_scene();
+        json scene = independent_scene();
         scene["camera"] = camera({2.5, 1.8, 2.4}, {0.1, -0.1, 0});
         json point = {{"position", {1.8, 2.0, 1.2, 1}}, {"space", "world"}, {"attenuation", {1, 0.1, 0.05}},
                       {"ambient", {0.1, 0.1, 0.1, 1}}};
@@ -549,8 +549,8 @@ TEST(IndependentModel, WorldSpacePointAndDirectionalLightsFollowTheViewMatrix)
         const std::string w = which;
         scene["lights"] = w == "point" ? json::array({point}) : w == "directional" ? json::array({directional})
                                                                                    : json::array({point, directional});
-        const Rendered r = render(work, scene);
-        expect_agreement(compare(read_model(scene), r), r);
+        const Rendered r = render_scene(work, scene);
+        expect_model_agreement(compare(read_model(scene), r), r);
     }
 }
 
@@ -560,15 +560,15 @@ TEST(IndependentModel, WorldSpacePointAndDirectionalLightsFollowTheViewMatrix)
 TEST(IndependentModel, RangeZeroesTheAttenuatedTermsAndKeepsTheAmbient)
 {
     const fs::path work = independent_work_folder();
-    json scene = base_scene();
+    json scene = independent_scene();
     scene["camera"] = camera({0, 0, 3});
     scene["objects"] = {{{"mesh", "quad.obj"}, {"material", "clay"}, {"transform", {{"scale", {1.5, 1, 1}}}}}};
     scene["materials"][0]["Ka"] = {0.5, 0.4, 0.3, 0.5};
     scene["lights"] = {{{"position", {0.2, 0.1, 0.5, 1}}, {"space", "world"}, {"ambient", {0.3, 0.2, 0.1, 0.4}},
                         {"range", 0.9}}};
-    const Rendered r = render(work, scene);
+    const Rendered r = render_scene(work, scene);
     const Model m = read_model(scene);
-    expect_agreement(compare(m, r), r);
+    expect_model_agreement(compare(m, r), r);
 
     // Beyond the range: Ke + Ka * La, by hand.
     const glm::dvec4 ambient_only = glm::dvec4(0.02, 0.01, 0, 1) + glm::dvec4(0.5, 0.4, 0.3, 0.5) * glm::dvec4(0.3, 0.2, 0.1, 0.4);
@@ -605,7 +605,7 @@ TEST(IndependentModel, RangeZeroesTheAttenuatedTermsAndKeepsTheAmbient)
 TEST(IndependentModel, LightCutoffErrorIsWithinTheCutoffPerSkippedLight)
 {
     const fs::path work = independent_work_folder();
-    json scene = base_scene();
+    json scene = independent_scene();
     scene["image"]["width"] = 128;
     scene["image"]["height"] = 96;
     scene["camera"] = camera({0, 0, 3});
@@ -630,7 +630,7 @@ TEST(IndependentModel, LightCutoffErrorIsWithinTheCutoffPerSkippedLight)
     for (double cutoff : {1e-3, 1e-2, 5e-2}) {
         SCOPED_TRACE(testing::Message() << "cutoff " << cutoff);
         scene["light_cutoff"] = cutoff;
-        const Rendered r = render(work, scene);
+        const Rendered r = render_scene(work, scene);
         const Picture& g = r.gbuffer;
         const int P = g.channel("P.X"), A = g.channel("A");
         size_t pixels = 0, beyond_bound = 0;
@@ -715,13 +715,13 @@ TEST(IndependentModel, DefaultCameraFramesTheBoundingSphereWithATenPercentMargin
     const double radius = 1.625;
     for (auto [width, height] : {std::pair{160, 100}, std::pair{90, 150}}) {
         SCOPED_TRACE(testing::Message() << width << "x" << height);
-        json scene = base_scene();
+        json scene = independent_scene();
         scene.erase("camera");
         scene["image"]["width"] = width;
         scene["image"]["height"] = height;
         scene["objects"].push_back(
             {{"mesh", "sphere.obj"}, {"material", "clay"}, {"transform", {{"translate", {2, 0, 0}}, {"scale", 0.25}}}});
-        const Rendered r = render(work, scene);
+        const Rendered r = render_scene(work, scene);
         const double aspect = static_cast<double>(width) / height;
         const double half_fovy = glm::radians(45.0) / 2, half_fovx = std::atan(std::tan(half_fovy) * aspect);
         const double distance = 1.1 * radius / std::sin(std::min(half_fovy, half_fovx));
@@ -776,7 +776,7 @@ TEST(IndependentModel, EqualDepthsKeepTheFirstDrawnTriangle)
     const fs::path work = independent_work_folder();
     for (bool red_first : {true, false}) {
         SCOPED_TRACE(red_first ? "red first" : "blue first");
-        json scene = base_scene();
+        json scene = independent_scene();
         const int width = 120, height = 90;
         scene["image"]["width"] = width;
         scene["image"]["height"] = height;
@@ -789,8 +789,8 @@ TEST(IndependentModel, EqualDepthsKeepTheFirstDrawnTriangle)
         const json blue = {{"mesh", "quad.obj"}, {"material", "blue"},
                            {"transform", {{"translate", {0.27, 0.17, 0}}, {"scale", {0.64, 0.6, 1}}}}};
         scene["objects"] = red_first ? json::array({red, blue}) : json::array({blue, red});
-        const Rendered r = render(work, scene);
-        expect_agreement(compare(read_model(scene), r), r);
+        const Rendered r = render_scene(work, scene);
+        expect_model_agreement(compare(read_model(scene), r), r);
         const Picture& g = r.gbuffer;
         const int A = g.channel("A"), M = g.channel("material");
         const auto inside = [](const glm::dvec2& p, double x0, double x1, double y0, double y1) {
@@ -825,7 +825,7 @@ TEST(IndependentModel, GuardBandClipsTrianglesCrossingTheNearPlaneAndFarOutsideT
 {
     const fs::path work = independent_work_folder();
     const int width = 160, height = 120;
-    json scene = base_scene();
+    json scene = independent_scene();
     scene["image"]["width"] = width;
     scene["image"]["height"] = height;
     scene["camera"] = camera({0, 0, 0}, {0.3, -0.25, -1}, 45, 0.1, 1000);
@@ -836,9 +836,9 @@ TEST(IndependentModel, GuardBandClipsTrianglesCrossingTheNearPlaneAndFarOutsideT
                          {"material", "clay"},
                          {"transform", {{"translate", {0, -1, -225}}, {"rotate", {1, 0, 0, -90}}, {"scale", {5000, 275, 1}}}}}};
     scene["lights"] = {{{"position", {0, 1, 1, 0}}}};
-    const Rendered r = render(work, scene);
+    const Rendered r = render_scene(work, scene);
     const Model m = read_model(scene);
-    expect_agreement(compare(m, r), r);
+    expect_model_agreement(compare(m, r), r);
     const glm::dmat4 inverse_view = glm::inverse(m.view);
     const glm::dvec3 eye(0);
     const Picture& g = r.gbuffer;
@@ -878,7 +878,7 @@ TEST(IndependentModel, GuardBandClipsTrianglesCrossingTheNearPlaneAndFarOutsideT
 TEST(IndependentModel, GBufferExrChannelsHoldTheAnalyticPositionNormalAndUv)
 {
     const fs::path work = independent_work_folder();
-    json scene = base_scene();
+    json scene = independent_scene();
     scene["image"]["width"] = 128;
     scene["image"]["height"] = 96;
     scene["camera"] = camera({0.5, 0.4, 4}, {0, 0, 0});
@@ -888,7 +888,7 @@ TEST(IndependentModel, GBufferExrChannelsHoldTheAnalyticPositionNormalAndUv)
          {"transform", {{"translate", {-0.4, 0.2, -0.5}}, {"rotate", {1, 0.5, 0, 30}}, {"scale", {1.2, 0.8, 1}}}}},
         {{"mesh", "sphere.obj"}, {"material", "second"},
          {"transform", {{"translate", {0.9, -0.5, 0.6}}, {"rotate", {0, 1, 1, 50}}, {"scale", {0.4, 0.7, 0.3}}}}}};
-    const Rendered r = render(work, scene);
+    const Rendered r = render_scene(work, scene);
     const Picture& g = r.gbuffer;
     const std::vector<std::string> expected_names = {"P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "UV.U", "UV.V", "A", "material"};
     for (const std::string& name : expected_names)

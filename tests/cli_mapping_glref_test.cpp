@@ -35,8 +35,6 @@
 namespace clshade::test {
 namespace {
 
-using test::read_rgba8;
-using test::Rgba8Pixels;
 namespace fs = std::filesystem;
 
 constexpr double kMinWithinNormalBumpParallax = 0.995;
@@ -110,7 +108,7 @@ fs::path render_glref(const fs::path& dir, const std::string& label, const std::
 
 // Renders `scene_text` with clshade and with clshade-glref and compares them (background
 // transparent black).
-ImageAgreement render_both(const fs::path& dir, const std::string& label, const std::string& scene_text)
+ImageAgreement render_mapped_both(const fs::path& dir, const std::string& label, const std::string& scene_text)
 {
     const auto gl_png = render_glref(dir, label, scene_text);
     const auto clshade_png = dir / (label + ".clshade.png");
@@ -125,7 +123,7 @@ ImageAgreement render_both(const fs::path& dir, const std::string& label, const 
     return a;
 }
 
-void expect_agreement(const ImageAgreement& a, double min_within, size_t min_covered = 30000)
+void expect_glref_agreement(const ImageAgreement& a, double min_within, size_t min_covered = 30000)
 {
     EXPECT_GT(a.covered_both, min_covered);
     EXPECT_GE(a.fraction_within(), min_within);
@@ -395,9 +393,11 @@ TEST(MappingAgreement, NormalMapMatchesLlvmpipe)
     const Assets a = write_assets(dir);
     const std::string normal = R"("base_map": )" + quoted(a.colour) + R"(, "mapping": "normal", "normal_map": )" +
                                quoted(a.normal);
-    expect_agreement(render_both(dir, "normal", oblique_scene(a.grid, normal)), kMinWithinNormalBumpParallax);
-    expect_agreement(render_both(dir, "normal-minus-y", oblique_scene(a.grid, normal + R"(, "normal_map_y": "-y")")),
-                     kMinWithinNormalBumpParallax);
+    expect_glref_agreement(render_mapped_both(dir, "normal", oblique_scene(a.grid, normal)),
+                           kMinWithinNormalBumpParallax);
+    expect_glref_agreement(
+        render_mapped_both(dir, "normal-minus-y", oblique_scene(a.grid, normal + R"(, "normal_map_y": "-y")")),
+        kMinWithinNormalBumpParallax);
 }
 
 TEST(MappingAgreement, BumpMatchesLlvmpipe)
@@ -405,10 +405,11 @@ TEST(MappingAgreement, BumpMatchesLlvmpipe)
     ASSERT_FALSE(glref_binary().empty());
     const auto dir = temp_dir();
     const Assets a = write_assets(dir);
-    expect_agreement(render_both(dir, "bump",
-                                 oblique_scene(a.grid, R"("mapping": "bump", "bump_multiplier": 0.02, "height_map": )" +
-                                                           quoted(a.height))),
-                     kMinWithinNormalBumpParallax);
+    expect_glref_agreement(
+        render_mapped_both(
+            dir, "bump",
+            oblique_scene(a.grid, R"("mapping": "bump", "bump_multiplier": 0.02, "height_map": )" + quoted(a.height))),
+        kMinWithinNormalBumpParallax);
 }
 
 // Parallax with the brick colour and the normal map, both sampled at the shifted uv.
@@ -417,11 +418,13 @@ TEST(MappingAgreement, ParallaxMatchesLlvmpipe)
     ASSERT_FALSE(glref_binary().empty());
     const auto dir = temp_dir();
     const Assets a = write_assets(dir);
-    expect_agreement(render_both(dir, "parallax",
-                                 oblique_scene(a.grid, R"("base_map": )" + quoted(a.colour) +
-                                                           R"(, "mapping": "parallax", "height_scale": 0.04, "normal_map": )" +
-                                                           quoted(a.normal) + R"(, "height_map": )" + quoted(a.height))),
-                     kMinWithinNormalBumpParallax);
+    expect_glref_agreement(
+        render_mapped_both(
+            dir, "parallax",
+            oblique_scene(a.grid, R"("base_map": )" + quoted(a.colour) +
+                                      R"(, "mapping": "parallax", "height_scale": 0.04, "normal_map": )" +
+                                      quoted(a.normal) + R"(, "height_map": )" + quoted(a.height))),
+        kMinWithinNormalBumpParallax);
 }
 
 TEST(MappingAgreement, OcclusionAndReliefMatchLlvmpipeAtEqualLayerCounts)
@@ -431,14 +434,16 @@ TEST(MappingAgreement, OcclusionAndReliefMatchLlvmpipeAtEqualLayerCounts)
     const Assets a = write_assets(dir);
     const std::string maps = R"("base_map": )" + quoted(a.colour) + R"(, "normal_map": )" + quoted(a.normal) +
                              R"(, "height_map": )" + quoted(a.height) + R"(, "height_scale": 0.06)";
-    expect_agreement(
-        render_both(dir, "occlusion", oblique_scene(a.grid, maps + R"(, "mapping": "occlusion", "layers": 32)")),
+    expect_glref_agreement(
+        render_mapped_both(dir, "occlusion", oblique_scene(a.grid, maps + R"(, "mapping": "occlusion", "layers": 32)")),
         kMinWithinSearches);
-    expect_agreement(
-        render_both(dir, "relief", oblique_scene(a.grid, maps + R"(, "mapping": "relief", "layers": 32, "refinement": 5)")),
+    expect_glref_agreement(
+        render_mapped_both(dir, "relief",
+                           oblique_scene(a.grid, maps + R"(, "mapping": "relief", "layers": 32, "refinement": 5)")),
         kMinWithinSearches);
-    expect_agreement(render_both(dir, "occlusion-8", oblique_scene(a.grid, maps + R"(, "mapping": "occlusion", "layers": 8)")),
-                     kMinWithinSearches);
+    expect_glref_agreement(render_mapped_both(dir, "occlusion-8",
+                                              oblique_scene(a.grid, maps + R"(, "mapping": "occlusion", "layers": 8)")),
+                           kMinWithinSearches);
 }
 
 // The right half's u is mirrored: its faces have handedness -1 and the centre vertices are
@@ -448,9 +453,10 @@ TEST(MappingAgreement, MirroredUvNormalMapMatchesLlvmpipe)
     ASSERT_FALSE(glref_binary().empty());
     const auto dir = temp_dir();
     const Assets a = write_assets(dir);
-    expect_agreement(render_both(dir, "mirrored",
-                                 oblique_scene(a.mirrored, R"("mapping": "normal", "normal_map": )" + quoted(a.normal))),
-                     kMinWithinNormalBumpParallax);
+    expect_glref_agreement(
+        render_mapped_both(dir, "mirrored",
+                           oblique_scene(a.mirrored, R"("mapping": "normal", "normal_map": )" + quoted(a.normal))),
+        kMinWithinNormalBumpParallax);
 }
 
 // A curved surface: the UV sphere (48 x 96, host/testing/shapes.h, uvs scaled by (6, 3)), where tangents vary per
@@ -473,11 +479,14 @@ TEST(MappingAgreement, SphereNormalMapAndReliefMatchLlvmpipe)
         return text;
     };
     const std::string normal = R"("mapping": "normal", "normal_map": )" + quoted(a.normal);
-    expect_agreement(render_both(dir, "sphere-normal", scene(normal)), kMinWithinNormalBumpParallax, 20000);
-    expect_agreement(render_both(dir, "sphere-relief",
-                                 scene(R"("base_map": )" + quoted(a.colour) + R"(, "mapping": "relief", "height_scale": 0.03, )" +
-                                       R"("layers": 24, "refinement": 4, "height_map": )" + quoted(a.height))),
-                     kMinWithinSearches, 20000);
+    expect_glref_agreement(render_mapped_both(dir, "sphere-normal", scene(normal)), kMinWithinNormalBumpParallax,
+                           20000);
+    expect_glref_agreement(
+        render_mapped_both(dir, "sphere-relief",
+                           scene(R"("base_map": )" + quoted(a.colour) +
+                                 R"(, "mapping": "relief", "height_scale": 0.03, )" +
+                                 R"("layers": 24, "refinement": 4, "height_map": )" + quoted(a.height))),
+        kMinWithinSearches, 20000);
 }
 
 // The repository's OBJ + MTL example (meshes/cube_mtl.json: two materials, map_d with -clamp
@@ -496,7 +505,7 @@ TEST(MappingAgreement, RepositoryCubeMtlMatchesLlvmpipe)
     // The background (0.05, 0.05, 0.08, 1) as RGBA8: (13, 13, 20, 255).
     const ImageAgreement a = compare_rgba8_files(gl_png, clshade_png, 0xFF140D0Du, 2);
     std::cout << "[agreement cube_mtl] " << a.summary() << "\n";
-    expect_agreement(a, kMinWithinNormalBumpParallax, 20000);
+    expect_glref_agreement(a, kMinWithinNormalBumpParallax, 20000);
 }
 
 // The repository's mapped OBJ + MTL example (meshes/bricks_mtl.json, written by
@@ -519,7 +528,7 @@ TEST(MappingAgreement, RepositoryBricksMtlMatchesLlvmpipe)
     constexpr uint32_t kBackground = 0xFF140D0Du; // (0.05, 0.05, 0.08, 1) as RGBA8
     const ImageAgreement a = compare_rgba8_files(gl_png, clshade_png, kBackground, 2);
     std::cout << "[agreement bricks_mtl] " << a.summary() << "\n";
-    expect_agreement(a, kMinWithinNormalBumpParallax, 50000);
+    expect_glref_agreement(a, kMinWithinNormalBumpParallax, 50000);
 
     std::ifstream in(scene);
     nlohmann::json doc = nlohmann::json::parse(in);
@@ -546,7 +555,7 @@ TEST(MappingAgreement, ObjMtlTwoMaterialsWithMaskMatchLlvmpipe)
     const auto dir = temp_dir();
     const MtlScene s = write_mtl_scene(dir, write_assets(dir));
     std::string text = test::read_file(s.scene);
-    expect_agreement(render_both(dir, "wall-mtl", text), kMinWithinNormalBumpParallax, 20000);
+    expect_glref_agreement(render_mapped_both(dir, "wall-mtl", text), kMinWithinNormalBumpParallax, 20000);
 
     // A from_mtl entry turns the bricks' mapping into occlusion (their norm map stays the
     // normal map, at the shifted uv) for the faces that use them.
@@ -554,7 +563,7 @@ TEST(MappingAgreement, ObjMtlTwoMaterialsWithMaskMatchLlvmpipe)
     text.replace(text.find(first), first.size(),
                  first + R"({"from_mtl": "wall.mtl", "name": "bricks", "mapping": "occlusion", "layers": 16, )" +
                      R"("height_scale": 0.05, "height_map": "bricks_height.exr"}, )");
-    expect_agreement(render_both(dir, "wall-from-mtl", text), kMinWithinSearches, 20000);
+    expect_glref_agreement(render_mapped_both(dir, "wall-from-mtl", text), kMinWithinSearches, 20000);
     EXPECT_LT(fraction_equal(dir / "wall-mtl.gl.png", dir / "wall-from-mtl.gl.png"), 0.9)
         << "the from_mtl entry should change the bricks";
 }

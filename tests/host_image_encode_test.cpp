@@ -16,7 +16,7 @@
 namespace clshade {
 namespace {
 
-std::vector<uint8_t> read_rgba8(const std::filesystem::path& file)
+std::vector<uint8_t> decode_rgba8(const std::filesystem::path& file)
 {
     auto in = OIIO::ImageInput::open(file.string());
     EXPECT_TRUE(in) << file;
@@ -39,7 +39,7 @@ TEST(ImageEncode, PngOfAFloatImageKeepsTheChannelOrder)
     im.r[1] = 0, im.g[1] = 0, im.b[1] = 1, im.a[1] = 1;
     const auto file = test::temp_dir() / "float.png";
     write_image(im, file);
-    EXPECT_EQ(read_rgba8(file), (std::vector<uint8_t>{255, 51, 0, 255, 0, 0, 255, 255}));
+    EXPECT_EQ(decode_rgba8(file), (std::vector<uint8_t>{255, 51, 0, 255, 0, 0, 255, 255}));
 }
 
 TEST(ImageEncode, PngOfAnRgba8ImageKeepsTheChannelOrder)
@@ -49,7 +49,7 @@ TEST(ImageEncode, PngOfAnRgba8ImageKeepsTheChannelOrder)
     im.rgba8[0] = 0xFF0033FFu; // R = 0xFF in the lowest byte, G = 0x33, B = 0, A = 0xFF
     const auto file = test::temp_dir() / "rgba8.png";
     write_image(im, file);
-    EXPECT_EQ(read_rgba8(file), (std::vector<uint8_t>{255, 51, 0, 255}));
+    EXPECT_EQ(decode_rgba8(file), (std::vector<uint8_t>{255, 51, 0, 255}));
 }
 
 // Both compressions of an image with what renders hold: long runs of one background colour
@@ -77,7 +77,7 @@ TEST(ImageEncode, PngRoundTripsRunsNoiseAndGradientsInBothCompressions)
     for (Compression c : {Compression::Fast, Compression::Small}) {
         const auto file = test::temp_dir() / (std::string("mixed-") + compression_name(c) + ".png");
         write_image(im, file, c);
-        EXPECT_EQ(read_rgba8(file), expected) << compression_name(c);
+        EXPECT_EQ(decode_rgba8(file), expected) << compression_name(c);
     }
 }
 

@@ -19,7 +19,7 @@ namespace {
 
 using test::mesh_load_error;
 template <typename T>
-void append(std::string& bytes, T value)
+void append_bytes(std::string& bytes, T value)
 {
     bytes.append(reinterpret_cast<const char*>(&value), sizeof value);
 }
@@ -200,11 +200,11 @@ TEST(MeshReaders, RefusesBinaryOffDefects)
     auto off = [](float x, uint32_t index) {
         std::string bytes = "OFF BINARY\n";
         for (uint32_t v : {3u, 1u, 0u})
-            append(bytes, v);
+            append_bytes(bytes, v);
         for (float c : {x, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f})
-            append(bytes, c);
+            append_bytes(bytes, c);
         for (uint32_t v : {3u, 0u, 1u, index})
-            append(bytes, v);
+            append_bytes(bytes, v);
         return bytes;
     };
     const auto dir = test::temp_dir();

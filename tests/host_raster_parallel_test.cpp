@@ -15,7 +15,7 @@ namespace clshade {
 namespace {
 
 // Appends `m` placed by `model` (view space) to `out` with material `material`.
-void append(RasterMesh& out, const Mesh& m, const glm::dmat4& model, uint32_t material, bool cull = false)
+void append_object(RasterMesh& out, const Mesh& m, const glm::dmat4& model, uint32_t material, bool cull = false)
 {
     const uint32_t first = static_cast<uint32_t>(out.positions.size());
     for (size_t i = 0; i < m.positions.size(); ++i) {
@@ -35,16 +35,18 @@ RasterMesh scene()
 {
     RasterMesh mesh;
     const Mesh sphere = make_uv_sphere(48, 96);
-    append(mesh, sphere, glm::translate(glm::dmat4(1), glm::dvec3(0, 0, -4)), 0);
-    append(mesh, sphere, glm::scale(glm::translate(glm::dmat4(1), glm::dvec3(0.8, 0.3, -4.5)), glm::dvec3(0.7)), 1);
-    append(mesh, sphere, glm::scale(glm::translate(glm::dmat4(1), glm::dvec3(-1.2, -0.5, -3.5)), glm::dvec3(0.5)), 2,
-           true);
+    append_object(mesh, sphere, glm::translate(glm::dmat4(1), glm::dvec3(0, 0, -4)), 0);
+    append_object(mesh, sphere, glm::scale(glm::translate(glm::dmat4(1), glm::dvec3(0.8, 0.3, -4.5)), glm::dvec3(0.7)),
+                  1);
+    append_object(mesh, sphere,
+                  glm::scale(glm::translate(glm::dmat4(1), glm::dvec3(-1.2, -0.5, -3.5)), glm::dvec3(0.5)), 2, true);
     const Mesh floor = test::make_quad(-20, -20, 20, 20, 8);
-    append(mesh, floor,
-           glm::rotate(glm::translate(glm::dmat4(1), glm::dvec3(0, -1.2, 0)), glm::radians(-90.0), glm::dvec3(1, 0, 0)),
-           3);
+    append_object(
+        mesh, floor,
+        glm::rotate(glm::translate(glm::dmat4(1), glm::dvec3(0, -1.2, 0)), glm::radians(-90.0), glm::dvec3(1, 0, 0)),
+        3);
     const Mesh far_quad = test::make_quad(-1, -1, 1, 1, 1);
-    append(mesh, far_quad, glm::translate(glm::dmat4(1), glm::dvec3(1e6, 0, -3)), 4);
+    append_object(mesh, far_quad, glm::translate(glm::dmat4(1), glm::dvec3(1e6, 0, -3)), 4);
     return mesh;
 }
 

@@ -72,8 +72,8 @@ GBuffer plane(int w, int h, const glm::vec4& tangent, const glm::vec3& normal = 
 }
 
 // The inputs of a scene with `materials` (JSON) and one light, textures bound to `images`.
-ShadingInputs inputs_for(const std::string& materials, const std::string& lights, const Images& images,
-                         Precision precision = Precision::Precise)
+ShadingInputs mapping_inputs(const std::string& materials, const std::string& lights, const Images& images,
+                             Precision precision = Precision::Precise)
 {
     Scene scene = parse_scene(nlohmann::json::parse(R"({"objects": [{"mesh": "m.obj"}], "lights": )" + lights +
                                                     R"(, "materials": )" + materials + "}"),
@@ -84,7 +84,7 @@ ShadingInputs inputs_for(const std::string& materials, const std::string& lights
     return in;
 }
 
-Image shade(const GBuffer& g, const ShadingInputs& in, std::string* variant = nullptr)
+Image shade_mapped(const GBuffer& g, const ShadingInputs& in, std::string* variant = nullptr)
 {
     PixelShader shader(test::runtime());
     Image image;
@@ -110,7 +110,7 @@ std::vector<glm::dvec3> shaded_normals(const GBuffer& g, const std::string& mate
             const std::string light = "[{\"position\": [" + std::to_string(d.x) + ", " + std::to_string(d.y) + ", " +
                                       std::to_string(d.z) +
                                       R"(, 0], "ambient": [0, 0, 0, 0], "diffuse": [1, 1, 1, 0], "specular": [0, 0, 0, 0]}])";
-            const Image image = shade(g, inputs_for(material, light, images));
+            const Image image = shade_mapped(g, mapping_inputs(material, light, images));
             for (size_t i = 0; i < n.size(); ++i)
                 n[i][axis] += sign * static_cast<double>(image.r[i]);
         }
@@ -123,7 +123,7 @@ std::vector<glm::dvec2> shifted_uvs(const GBuffer& g, const std::string& materia
 {
     const std::string material = R"([{"name": "m", "base_map": "coord.exr", "texture_mode": "replace",
                                       "wrap": "clamp", )" + material_fields + "}]";
-    const Image image = shade(g, inputs_for(material, R"([{"position": [0, 0, 1, 0]}])", images), variant);
+    const Image image = shade_mapped(g, mapping_inputs(material, R"([{"position": [0, 0, 1, 0]}])", images), variant);
     std::vector<glm::dvec2> uv(g.plane_size());
     for (size_t i = 0; i < uv.size(); ++i)
         uv[i] = glm::dvec2(image.r[i], image.g[i]);
@@ -388,10 +388,10 @@ std::vector<TechniqueError> errors_by_material(const Image& k, const ReferenceIm
 void expect_techniques_match(Precision precision, double tolerance)
 {
     const nlohmann::json materials = nlohmann::json::parse(kTechniques);
-    const ShadingInputs in = inputs_for(kTechniques, kLights, brick_images(), precision);
+    const ShadingInputs in = mapping_inputs(kTechniques, kLights, brick_images(), precision);
     const GBuffer g = brick_surface(211, 97, static_cast<int>(materials.size()));
     std::string variant;
-    const Image k = shade(g, in, &variant);
+    const Image k = shade_mapped(g, in, &variant);
     for (const char* flag : {"-DCLS_MAP_NORMAL", "-DCLS_MAP_BUMP", "-DCLS_MAP_PARALLAX", "-DCLS_MAP_OCCLUSION",
                              "-DCLS_MAP_RELIEF"})
         EXPECT_NE(variant.find(flag), std::string::npos) << variant;
@@ -434,8 +434,8 @@ TEST(MappingKernel, MappedMaterialsLeaveTheOthersAlone)
         {"name": "relief", "base_map": "base.png", "height_map": "h.png", "mapping": "none"}])";
     const GBuffer g = brick_surface(96, 40, 2);
     std::string with, without;
-    const Image a = shade(g, inputs_for(mapped, kLights, images), &with);
-    const Image b = shade(g, inputs_for(unmapped, kLights, images), &without);
+    const Image a = shade_mapped(g, mapping_inputs(mapped, kLights, images), &with);
+    const Image b = shade_mapped(g, mapping_inputs(unmapped, kLights, images), &without);
     EXPECT_NE(with.find("-DCLS_MAP_RELIEF"), std::string::npos);
     EXPECT_EQ(without.find("CLS_MAP"), std::string::npos);
     size_t plain = 0, differ = 0;
@@ -469,18 +469,19 @@ TEST(MappingVariant, SceneWithoutMappingBuildsTheKernelItAlwaysBuilt)
     const char* const before = "-cl-std=CL1.2 -DCLS_NO_RANGE -DCLS_NO_LIGHT_ALPHA -DCLS_EYE_ORIGIN "
                                "-DCLS_NONZERO_SHININESS -DCLS_OUTPUT_FLOAT -DCLS_TEXTURES -DCLS_TEX_RGBA8";
     const Images images = brick_images();
-    const ShadingInputs plain = inputs_for(R"([{"name": "a", "base_map": "base.png"}, {"name": "b"}])", kLights, images);
+    const ShadingInputs plain =
+        mapping_inputs(R"([{"name": "a", "base_map": "base.png"}, {"name": "b"}])", kLights, images);
     EXPECT_EQ(variant_options(plain, true, false), before);
     // Maps named but no mapping (an MTL material with norm overridden by "mapping": "none"):
     // the same kernel, and the maps are not even loaded.
-    const ShadingInputs named = inputs_for(
+    const ShadingInputs named = mapping_inputs(
         R"([{"name": "a", "base_map": "base.png", "normal_map": "n.png", "height_map": "h.png", "mapping": "none"},
             {"name": "b"}])",
         kLights, images);
     EXPECT_EQ(variant_options(named, true, false), before);
     EXPECT_EQ(named.textures->files.size(), 1u);
     // A mapped material adds exactly its technique's flags.
-    const ShadingInputs bump = inputs_for(
+    const ShadingInputs bump = mapping_inputs(
         R"([{"name": "a", "base_map": "base.png", "height_map": "h.png", "mapping": "bump"}, {"name": "b"}])", kLights,
         images);
     EXPECT_EQ(variant_options(bump, true, false), std::string(before) + " -DCLS_MAP_BUMP");
@@ -493,9 +494,10 @@ TEST(MappingVariant, AGBufferWithoutTangentsIsAnErrorOnlyForAMappedScene)
     for (size_t i = 0; i < g.plane_size(); ++i)
         g.material[i] = 0, g.pz[i] = -1, g.nz[i] = 1;
     const Images images = brick_images();
-    EXPECT_NO_THROW(shade(g, inputs_for(R"([{"name": "a", "base_map": "base.png"}])", kLights, images)));
+    EXPECT_NO_THROW(shade_mapped(g, mapping_inputs(R"([{"name": "a", "base_map": "base.png"}])", kLights, images)));
     try {
-        shade(g, inputs_for(R"([{"name": "a", "height_map": "h.png", "mapping": "parallax"}])", kLights, images));
+        shade_mapped(
+            g, mapping_inputs(R"([{"name": "a", "height_map": "h.png", "mapping": "parallax"}])", kLights, images));
         FAIL() << "expected an error";
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("no tangent planes (T.X T.Y T.Z T.W)"), std::string::npos) << e.what();

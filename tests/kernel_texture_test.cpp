@@ -26,7 +26,7 @@ namespace {
 // (a centred disc), with texture coordinates running over [-1, 2] x [-0.5, 1.5] (so that
 // both wrap modes matter) and `materials` materials in bands of 7 pixels (so that the
 // lanes of one chunk disagree).
-GBuffer surface(int width, int height, int materials, double coverage = 1.0)
+GBuffer textured_surface(int width, int height, int materials, double coverage = 1.0)
 {
     GBuffer g;
     g.allocate(width, height, false, size_t(1) << 32);
@@ -121,7 +121,7 @@ ErrorReport texture_kernel_error(const GBuffer& g, const ShadingInputs& inputs, 
 TEST(TextureKernel, MatchesTheDoubleReferenceInEveryMode)
 {
     TexturedScene t = textured_scene(kMaterials);
-    const GBuffer g = surface(203, 97, static_cast<int>(t.scene.materials.size()));
+    const GBuffer g = textured_surface(203, 97, static_cast<int>(t.scene.materials.size()));
     std::string variant;
     ErrorReport e = texture_kernel_error(g, t.inputs, &variant);
     EXPECT_NE(variant.find("-DCLS_TEXTURES -DCLS_TEX_RGBA8 -DCLS_TEX_SECOND"), std::string::npos) << variant;
@@ -137,7 +137,7 @@ TEST(TextureKernel, FloatTexelsMatchTheReference)
     // A float image (EXR) makes the whole buffer float: the other gather of the kernels.
     TexturedScene t = textured_scene(kMaterials, Precision::Precise, test_images(false));
     ASSERT_FALSE(t.inputs.textures->rgba8);
-    const GBuffer g = surface(203, 97, static_cast<int>(t.scene.materials.size()));
+    const GBuffer g = textured_surface(203, 97, static_cast<int>(t.scene.materials.size()));
     std::string variant;
     ErrorReport e = texture_kernel_error(g, t.inputs, &variant);
     EXPECT_EQ(variant.find("CLS_TEX_RGBA8"), std::string::npos) << variant;
@@ -153,7 +153,7 @@ TEST(TextureKernel, OneMaterialPerModeMatchesTheReference)
         if (!m.contains("base_map"))
             continue;
         TexturedScene t = textured_scene(("[" + m.dump() + "]").c_str());
-        const GBuffer g = surface(131, 67, 1);
+        const GBuffer g = textured_surface(131, 67, 1);
         std::string variant;
         ErrorReport e = texture_kernel_error(g, t.inputs, &variant);
         EXPECT_NE(variant.find("-DCLS_SINGLE_MATERIAL"), std::string::npos);
@@ -166,7 +166,7 @@ TEST(TextureKernel, DoublePrecisionKernelMatchesTheReference)
     if (!test::runtime().device().fp64)
         GTEST_SKIP() << "the device has no cl_khr_fp64";
     TexturedScene t = textured_scene(kMaterials, Precision::Double);
-    const GBuffer g = surface(97, 61, static_cast<int>(t.scene.materials.size()));
+    const GBuffer g = textured_surface(97, 61, static_cast<int>(t.scene.materials.size()));
     ErrorReport e = texture_kernel_error(g, t.inputs);
     std::printf("double kernel vs reference: max_abs %.3g\n", e.max_abs);
     EXPECT_LT(e.max_abs, 1e-6); // the float output's rounding
@@ -176,7 +176,7 @@ TEST(TextureKernel, ReplaceGivesTheTextureColourUnlit)
 {
     TexturedScene t = textured_scene(R"([{"name": "r", "base_map": "npot.png", "texture_mode": "replace",
                                           "wrap": "clamp", "filter": "nearest", "Ke": [1, 1, 1, 1]}])");
-    const GBuffer g = surface(64, 32, 1);
+    const GBuffer g = textured_surface(64, 32, 1);
     PixelShader shader(test::runtime());
     Image image;
     image.format = PixelFormat::Float;
@@ -203,7 +203,7 @@ TEST(TextureKernel, UntexturedAndMaskOnlyScenesBuildNoTextureCode)
     ASSERT_TRUE(masked.inputs.textures);
     EXPECT_EQ(variant_options(masked.inputs, false, false).find("CLS_TEX"), std::string::npos);
     // And the masked-only scene's kernel shades as the plain one does.
-    const GBuffer g = surface(48, 16, 1);
+    const GBuffer g = textured_surface(48, 16, 1);
     EXPECT_LT(texture_kernel_error(g, masked.inputs).max_abs, 1e-5);
 }
 

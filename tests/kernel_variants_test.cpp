@@ -24,7 +24,7 @@ namespace {
 
 // A 160x96 G-buffer of a bumpy surface in front of the eye (every pixel covered except a
 // border strip, two materials in vertical bands), so chunks are full, partial and empty.
-GBuffer surface(int materials)
+GBuffer variant_surface(int materials)
 {
     GBuffer g;
     g.allocate(160, 96, false, size_t(1) << 30);
@@ -85,7 +85,7 @@ struct Shaded {
     std::string variant;
 };
 
-Shaded shade(const GBuffer& g, const ShadingInputs& in, bool skip_terms, int light_lists = -1)
+Shaded shade_variant(const GBuffer& g, const ShadingInputs& in, bool skip_terms, int light_lists = -1)
 {
     PixelShader shader(test::runtime());
     ShadeOptions options;
@@ -125,9 +125,9 @@ constexpr double kVariantTolerance = 2e-6;
 
 TEST(KernelVariants, FullKernelMatchesReferenceOnAllTerms)
 {
-    const GBuffer g = surface(2);
+    const GBuffer g = variant_surface(2);
     const ShadingInputs in = all_terms();
-    Shaded full = shade(g, in, true);
+    Shaded full = shade_variant(g, in, true);
     EXPECT_EQ(full.variant.find("CLS_NO_"), std::string::npos) << full.variant;
     ErrorReport e = compare_to_reference(full.floats, reference_shade_pixels(g, in), g);
     EXPECT_LT(e.max_abs, 1e-5);
@@ -135,7 +135,7 @@ TEST(KernelVariants, FullKernelMatchesReferenceOnAllTerms)
 
 TEST(KernelVariants, EachSkippedTermGivesTheFullKernelsImage)
 {
-    const GBuffer g1 = surface(1), g2 = surface(2);
+    const GBuffer g1 = variant_surface(1), g2 = variant_surface(2);
     struct Case {
         const char* name;
         const char* flag;
@@ -166,7 +166,7 @@ TEST(KernelVariants, EachSkippedTermGivesTheFullKernelsImage)
         ShadingInputs in = all_terms();
         c.zero(in);
         const GBuffer& g = c.single_material ? g1 : g2;
-        Shaded skipped = shade(g, in, true), full = shade(g, in, false);
+        Shaded skipped = shade_variant(g, in, true), full = shade_variant(g, in, false);
         EXPECT_NE(skipped.variant.find(c.flag), std::string::npos) << c.name << ": " << skipped.variant;
         EXPECT_EQ(full.variant.find("CLS_NO_"), std::string::npos) << c.name << ": " << full.variant;
         expect_same(g, skipped, full, kVariantTolerance, c.name);
@@ -175,7 +175,7 @@ TEST(KernelVariants, EachSkippedTermGivesTheFullKernelsImage)
 
 TEST(KernelVariants, LightListsGiveTheSameImageWhenRangesBoundTheLights)
 {
-    const GBuffer g = surface(2);
+    const GBuffer g = variant_surface(2);
     ShadingInputs in = all_terms();
     // 40 short-range point lights near the surface, plus the directional one.
     std::mt19937 rng(3);
@@ -187,7 +187,7 @@ TEST(KernelVariants, LightListsGiveTheSameImageWhenRangesBoundTheLights)
         in.lights.push_back(l);
     }
     in.frame.light_count = static_cast<uint32_t>(in.lights.size());
-    Shaded on = shade(g, in, true, 1), off = shade(g, in, true, 0);
+    Shaded on = shade_variant(g, in, true, 1), off = shade_variant(g, in, true, 0);
     EXPECT_NE(on.variant.find("CLS_LIGHT_LISTS"), std::string::npos);
     EXPECT_EQ(off.variant.find("CLS_LIGHT_LISTS"), std::string::npos);
     expect_same(g, on, off, kVariantTolerance, "light lists on vs off");
@@ -200,7 +200,7 @@ TEST(KernelVariants, LightListsGiveTheSameImageWhenRangesBoundTheLights)
 // them, and either way the image is that of the lists forced on.
 TEST(KernelVariants, AutomaticLightListsOnlyWhereTheyCull)
 {
-    const GBuffer g = surface(2);
+    const GBuffer g = variant_surface(2);
     for (float range : {100.0f, 0.5f}) {
         SCOPED_TRACE(testing::Message() << "range " << range);
         ShadingInputs in = all_terms();
@@ -218,7 +218,7 @@ TEST(KernelVariants, AutomaticLightListsOnlyWhereTheyCull)
         const ShadeStats stats = shader.shade(g, in, image);
         EXPECT_EQ(stats.light_lists, range < 1.0f) << stats.light_pairs << " pairs";
         EXPECT_EQ(stats.variant.find("CLS_LIGHT_LISTS") != std::string::npos, range < 1.0f) << stats.variant;
-        Shaded forced = shade(g, in, true, 1), automatic = shade(g, in, true, -1);
+        Shaded forced = shade_variant(g, in, true, 1), automatic = shade_variant(g, in, true, -1);
         expect_same(g, forced, automatic, kVariantTolerance, "automatic vs forced lists");
     }
 }
@@ -227,10 +227,10 @@ TEST(KernelVariants, Rgba8IsTheRoundedClampedFloatColour)
 {
     // The RGBA8 path packs with float operations instead of convert_uint_sat_rte (which
     // PoCL does not vectorise); it must still store round(clamp(c, 0, 1) * 255).
-    const GBuffer g = surface(2);
+    const GBuffer g = variant_surface(2);
     ShadingInputs in = all_terms();
     set4(in.frame.ambient_sum, 0.9f, 0.1f, 0.1f, 1); // some channels above 1: clamped
-    const Shaded s = shade(g, in, true);
+    const Shaded s = shade_variant(g, in, true);
     size_t exact = 0, total = 0;
     int worst = 0;
     for (int y = 0; y < g.height; ++y)
@@ -251,7 +251,7 @@ TEST(KernelVariants, Rgba8IsTheRoundedClampedFloatColour)
 
 TEST(KernelVariants, CutoffErrorIsMeasuredAndBounded)
 {
-    const GBuffer g = surface(1);
+    const GBuffer g = variant_surface(1);
     ShadingInputs in = all_terms();
     in.lights.resize(0);
     in.materials.resize(1);
@@ -279,7 +279,7 @@ TEST(KernelVariants, CutoffErrorIsMeasuredAndBounded)
     double previous = 0;
     for (double cutoff : {0.0, 1e-3, 1e-2, 5e-2}) {
         in.light_cutoff = cutoff;
-        Shaded s = shade(g, in, true, cutoff > 0 ? 1 : 0);
+        Shaded s = shade_variant(g, in, true, cutoff > 0 ? 1 : 0);
         ErrorReport e = compare_to_reference(s.floats, ref, g);
         size_t beyond = 0, skippable_pixels = 0;
         double worst_ratio = 0;

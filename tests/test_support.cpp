@@ -150,8 +150,6 @@ Rgba8Pixels read_rgba8(const std::filesystem::path& file)
         return p;
     }
     EXPECT_EQ(in->spec().nchannels, 4) << file;
-    if (in->spec().nchannels != 4)
-        return p;
     p.width = in->spec().width;
     p.height = in->spec().height;
     p.data.resize(static_cast<size_t>(p.width) * p.height * 4);

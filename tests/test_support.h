@@ -73,8 +73,9 @@ std::string scene_error(const nlohmann::json& doc);
 // separated by commas).
 nlohmann::json scene_with_materials(const std::string& materials_json);
 
-// An 8-bit RGBA image file's pixels as stored (alpha not multiplied in), top row first; fails
-// the test when the file cannot be read or has not 4 channels.
+// An 8-bit RGBA image file's pixels as stored (alpha not multiplied in), top row first, four
+// values a pixel; fails the test when the file cannot be read (then empty) or has not 4
+// channels.
 struct Rgba8Pixels {
     int width = 0, height = 0;
     std::vector<uint8_t> data;

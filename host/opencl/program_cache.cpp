@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -10,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "host/common/fnv1a.h"
@@ -21,6 +24,19 @@ constexpr const char* kMagic = "clshade program 1";
 
 // A temporary file this old is one that a killed process left.
 constexpr auto kStaleTemporary = std::chrono::hours(1);
+
+// An entry's file name: 16 hex digits and ".bin" (ProgramCache::entry).
+bool is_entry_name(const std::string& name)
+{
+    return name.size() == 20 && name.compare(16, 4, ".bin") == 0 &&
+           std::all_of(name.begin(), name.begin() + 16, [](char c) { return std::isxdigit(c) != 0; });
+}
+
+// A temporary file's name: an entry's name and ".tmp.HOST.PID.SERIAL" (ProgramCache::store).
+bool is_temporary_name(const std::string& name)
+{
+    return name.size() > 25 && name.compare(20, 5, ".tmp.") == 0 && is_entry_name(name.substr(0, 20));
+}
 
 } // namespace
 
@@ -83,8 +99,10 @@ std::optional<std::vector<unsigned char>> ProgramCache::find(const std::string& 
         in.peek() != std::char_traits<char>::eof() || binary.empty() || fnv1a(binary) != checksum)
         return std::nullopt;
     // The modification time marks the entry as used now: trim() removes the least recently
-    // used first. A folder this process cannot write keeps its times.
-    std::filesystem::last_write_time(file, std::filesystem::file_time_type::clock::now(), ec);
+    // used first. UTIME_NOW needs only write access to the file (another user's entry in a
+    // shared folder it may write); where it has none, the entry keeps its time.
+    const timespec times[2] = {{0, UTIME_OMIT}, {0, UTIME_NOW}};
+    utimensat(AT_FDCWD, file.c_str(), times, 0);
     return binary;
 }
 
@@ -130,29 +148,38 @@ void ProgramCache::trim(const std::filesystem::path& keep) const
     };
     std::vector<Entry> entries;
     uintmax_t total = 0;
-    std::error_code ec;
     const auto now = std::filesystem::file_time_type::clock::now();
-    for (const auto& e : std::filesystem::directory_iterator(folder_, ec)) {
+    std::error_code ec;
+    for (auto it = std::filesystem::directory_iterator(folder_, ec); !ec && it != std::filesystem::directory_iterator();
+         it.increment(ec)) {
+        const std::filesystem::path& path = it->path();
+        const std::string name = path.filename().string();
+        const bool entry = is_entry_name(name), temporary = is_temporary_name(name);
+        if (!entry && !temporary)
+            continue; // not the cache's
         std::error_code stat_ec;
-        const std::string name = e.path().filename().string();
-        const auto used = e.last_write_time(stat_ec);
-        const uintmax_t bytes = e.file_size(stat_ec);
-        if (stat_ec || !e.is_regular_file(stat_ec))
-            continue;
-        if (name.find(".bin.tmp.") != std::string::npos) {
+        const auto used = std::filesystem::last_write_time(path, stat_ec);
+        if (stat_ec)
+            continue; // gone meanwhile
+        if (temporary) {
             if (now - used > kStaleTemporary)
-                std::filesystem::remove(e.path(), stat_ec);
-        } else if (e.path().extension() == ".bin") {
-            total += bytes;
-            if (e.path() != keep)
-                entries.push_back({used, bytes, e.path()});
+                std::filesystem::remove(path, stat_ec);
+            continue;
         }
+        const uintmax_t bytes = std::filesystem::file_size(path, stat_ec);
+        if (stat_ec)
+            continue;
+        total += bytes;
+        if (path != keep)
+            entries.push_back({used, bytes, path});
     }
     std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.used < b.used; });
     for (const Entry& e : entries) {
         if (total <= max_bytes_)
             break;
-        if (std::filesystem::remove(e.file, ec))
+        std::error_code remove_ec;
+        std::filesystem::remove(e.file, remove_ec); // false without error: another process removed it
+        if (!remove_ec)
             total -= e.bytes;
     }
 }

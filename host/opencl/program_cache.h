@@ -15,9 +15,10 @@
 // temporary name and renamed, so a reader sees a whole entry or none; an entry that
 // cannot be read or written is a miss, never an error (the cache only saves time).
 //
-// The folder holds at most 256 MiB of entries (an entry is 0.1 to 1 MB; a driver or
-// clshade upgrade leaves the old ones unused): each store removes the least recently
-// used entries beyond that, and temporary files a killed process left an hour ago.
+// The folder keeps to 256 MiB of entries (an entry is 0.1 to 1 MB; a driver or clshade
+// upgrade leaves the old ones unused): each store removes the least recently used entries
+// beyond that, though never the one it stored, and temporary files a killed process left
+// an hour ago. Other files in the folder are left alone.
 #pragma once
 
 #include "host/opencl/engine_layer.h"
