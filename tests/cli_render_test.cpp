@@ -82,7 +82,7 @@ fs::path work_folder(const std::string& scene = kScene)
 }
 
 // Channel c (0 r, 1 g, 2 b, 3 a) of a float image.
-const AlignedVector<float>& channel(const Image& image, int c)
+const PlaneVector<float>& channel(const Image& image, int c)
 {
     return c == 0 ? image.r : c == 1 ? image.g : c == 2 ? image.b : image.a;
 }

@@ -2,7 +2,9 @@
 // float image written as PNG is quantised per channel as round(clamp(c, 0, 1) * 255)
 // (host/image/image.h), so (1, 0.2, 0, 1) must come back as the bytes (255, 51, 0, 255),
 // and an RGBA8 image as its own bytes.
+#include <algorithm>
 #include <cstdint>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -131,6 +133,68 @@ TEST(ImageEncode, ExrRoundTripsEveryFloatInBothCompressions)
     std::vector<float> back(8);
     ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, back.data()));
     EXPECT_EQ(back, (std::vector<float>{1.0f, 51 / 255.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 128 / 255.0f}));
+}
+
+// The encoder keeps its threads' buffers between images: a large image, a small one and
+// the large one again (a pattern each image's pixels give by their own formula) must each
+// come back as themselves, over more blocks than threads (1080 lines: 68 blocks).
+TEST(ImageEncode, ExrOfImagesOfDifferentSizesInTurnKeepsEachOnesPixels)
+{
+    const auto make = [](int w, int h, float seed) {
+        Image im;
+        im.allocate(w, h, w, PixelFormat::Float);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const size_t i = im.index(x, y);
+                im.r[i] = seed + x, im.g[i] = seed - y, im.b[i] = seed * (x ^ y), im.a[i] = (x + y) % 3 ? 1.0f : 0.5f;
+            }
+        return im;
+    };
+    const Image large = make(1920, 1080, 0.25f), small = make(33, 17, 7.0f);
+    for (const Image* im : {&large, &small, &large}) {
+        const auto file = test::temp_dir() / ("turn-" + std::to_string(im->width) + ".exr");
+        write_image(*im, file, Compression::Fast);
+        auto in = OIIO::ImageInput::open(file.string());
+        ASSERT_TRUE(in) << file;
+        ASSERT_EQ(in->spec().width, im->width);
+        ASSERT_EQ(in->spec().height, im->height);
+        std::vector<float> back(static_cast<size_t>(im->width) * im->height * 4);
+        ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, back.data()));
+        size_t unlike = 0;
+        for (int y = 0; y < im->height; ++y)
+            for (int x = 0; x < im->width; ++x) {
+                const size_t i = im->index(x, y), o = 4 * (static_cast<size_t>(y) * im->width + x);
+                unlike += back[o] != im->r[i] || back[o + 1] != im->g[i] || back[o + 2] != im->b[i] ||
+                          back[o + 3] != im->a[i];
+            }
+        EXPECT_EQ(unlike, 0u) << im->width << "x" << im->height;
+    }
+}
+
+// Image::allocate: new planes are 0 (zeroed over the cores, in 2 MiB blocks: a size that
+// does not end on a block), a plane of the same size keeps its values, and a new size
+// zeroes again.
+TEST(ImageAllocate, NewPlanesAreZeroAndAPlaneOfTheSameSizeKeepsItsValues)
+{
+    Image im;
+    const int w = 1000, h = 700; // 2.8 MB a plane
+    im.allocate(w, h, w, PixelFormat::Float);
+    const auto count_nonzero = [](const PlaneVector<float>& p) {
+        return std::count_if(p.begin(), p.end(), [](float v) { return v != 0.0f; });
+    };
+    for (const PlaneVector<float>* p : {&im.r, &im.g, &im.b, &im.a}) {
+        ASSERT_EQ(p->size(), static_cast<size_t>(w) * h);
+        EXPECT_EQ(count_nonzero(*p), 0);
+    }
+    EXPECT_TRUE(im.rgba8.empty());
+    std::fill(im.r.begin(), im.r.end(), 2.0f);
+    im.allocate(w, h, w, PixelFormat::Float);
+    EXPECT_EQ(count_nonzero(im.r), static_cast<long>(w) * h);
+    im.allocate(w + 1, h, w + 1, PixelFormat::Float);
+    EXPECT_EQ(count_nonzero(im.r), 0);
+    im.allocate(w, h, w, PixelFormat::Rgba8);
+    EXPECT_TRUE(im.r.empty());
+    EXPECT_EQ(std::count(im.rgba8.begin(), im.rgba8.end(), 0u), static_cast<long>(w) * h);
 }
 
 } // namespace

@@ -248,7 +248,7 @@ TEST(StressSuite, DegenerateVectorsGiveNoDiffuseAndNoSpecular)
     Image image;
     image.format = PixelFormat::Float;
     shader.shade(g, in, image);
-    const AlignedVector<float>* planes[4] = {&image.r, &image.g, &image.b, &image.a};
+    const PlaneVector<float>* planes[4] = {&image.r, &image.g, &image.b, &image.a};
     const std::vector<double>* refs[4] = {&ref.r, &ref.g, &ref.b, &ref.a};
     for (int i = 0; i < 3; ++i)
         for (int c = 0; c < 4; ++c) {

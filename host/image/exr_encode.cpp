@@ -9,7 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
-#include <memory>
+#include <mutex>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -156,40 +156,62 @@ void predict(const uint8_t* split, size_t n, uint8_t* out)
         out[i] = static_cast<uint8_t>(split[i] - split[i - 1] + 128);
 }
 
-// One block: scanlines [y, y + lines), each as its A, B, G and R values. Stored
-// uncompressed where the stream would not be smaller (as OpenEXR does; readers tell the
-// two apart by the size). The buffers are the thread's, kept: fresh ones would cost their
-// page faults at every block.
-std::vector<uint8_t> encode_block(const Image& image, int y, int lines, Compression c)
+// One block: scanlines [y, y + lines), each as its A, B, G and R values, into out (room
+// for zlib_bound(4 * row * lines) bytes); returns its size. Stored uncompressed where the
+// stream would not be smaller (as OpenEXR does; readers tell the two apart by the size).
+// `work` holds the split and predicted bytes (2 * 4 * row * lines).
+size_t encode_block(const Image& image, int y, int lines, Compression c, uint8_t* work, uint8_t* out)
 {
     const size_t row = sizeof(float) * image.width;
     const size_t n = 4 * row * lines;
-    thread_local std::vector<float> scratch;
-    thread_local std::vector<uint8_t> split, predicted;
-    thread_local std::unique_ptr<uint8_t[]> stream;
-    thread_local size_t capacity = 0;
-    split.resize(n), predicted.resize(n);
-    uint8_t* even = split.data();
-    uint8_t* odd = split.data() + n / 2;
+    std::vector<float> scratch; // used by RGBA8 images only
+    uint8_t* split = work;
+    uint8_t* predicted = work + n;
+    uint8_t* even = split;
+    uint8_t* odd = split + n / 2;
     for (int l = 0; l < lines; ++l)
         for (int k = 0; k < 4; ++k)
             split_bytes(channel_row(image, k, y + l, scratch), row, even, odd);
-    predict(split.data(), n, predicted.data());
-    if (capacity < zlib_bound(n)) {
-        capacity = zlib_bound(n);
-        stream.reset(new uint8_t[capacity]);
-    }
-    const size_t size = zlib_compress(predicted.data(), n, c, stream.get(), capacity);
+    predict(split, n, predicted);
+    const size_t size = zlib_compress(
+        predicted, n, c == Compression::Fast ? ZlibEncoder::Igzip0 : ZlibEncoder::Libdeflate12, out, zlib_bound(n));
     if (size < n)
-        return std::vector<uint8_t>(stream.get(), stream.get() + size);
-    std::vector<uint8_t> raw;
-    raw.reserve(n);
+        return size;
     for (int l = 0; l < lines; ++l)
-        for (int k = 0; k < 4; ++k) {
-            const uint8_t* bytes = channel_row(image, k, y + l, scratch);
-            raw.insert(raw.end(), bytes, bytes + row);
-        }
-    return raw;
+        for (int k = 0; k < 4; ++k)
+            std::memcpy(out + (4 * l + k) * row, channel_row(image, k, y + l, scratch), row);
+    return n;
+}
+
+// The threads' buffers, kept between images (a batch encodes one after another, and a new
+// buffer costs its page faults again): each thread takes one for a call and gives it back.
+class BufferPool {
+public:
+    PlaneVector<uint8_t> take()
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (free_.empty())
+            return {};
+        PlaneVector<uint8_t> buffer = std::move(free_.back());
+        free_.pop_back();
+        return buffer;
+    }
+    void give_back(PlaneVector<uint8_t> buffer)
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (free_.size() < static_cast<size_t>(worker_threads()))
+            free_.push_back(std::move(buffer));
+    }
+
+private:
+    std::mutex mutex_;
+    std::vector<PlaneVector<uint8_t>> free_;
+};
+
+BufferPool& buffer_pool()
+{
+    static BufferPool pool;
+    return pool;
 }
 
 } // namespace
@@ -200,25 +222,47 @@ EncodedFile encode_exr(const Image& image, Compression c)
     CLS_CHECK(w > 0 && h > 0);
     const int per_block = kZipLines;
     const int blocks = (h + per_block - 1) / per_block;
-    std::vector<std::vector<uint8_t>> data(blocks);
+    const size_t block_bytes = 4 * sizeof(float) * w * per_block; // a whole block's
+    // Each thread compresses every threads-th block into one buffer of its own: its work
+    // space, then its blocks one after the other. One allocation a thread, in huge pages
+    // and unwritten (host/common/aligned.h): a buffer a block cost a new process about
+    // 10 ms of page faults.
+    struct Placed {
+        const uint8_t* data;
+        size_t size;
+    };
+    std::vector<Placed> placed(blocks);
     const int threads = std::min(worker_threads(), blocks);
+    std::vector<PlaneVector<uint8_t>> buffers(threads);
     run_parallel(threads, [&](int t) {
-        for (int b = t; b < blocks; b += threads)
-            data[b] = encode_block(image, b * per_block, std::min(per_block, h - b * per_block), c);
+        const size_t mine = (blocks - t + threads - 1) / threads;
+        PlaneVector<uint8_t>& buffer = buffers[t];
+        buffer = buffer_pool().take();
+        const size_t need = 2 * block_bytes + mine * zlib_bound(block_bytes);
+        if (buffer.size() < need)
+            buffer = {}; // a new allocation, not a copy of the old bytes
+        buffer.resize(need);
+        uint8_t* out = buffer.data() + 2 * block_bytes;
+        for (int b = t; b < blocks; b += threads) {
+            const size_t size =
+                encode_block(image, b * per_block, std::min(per_block, h - b * per_block), c, buffer.data(), out);
+            placed[b] = {out, size};
+            out += size;
+        }
     });
     // The header, the offset table (each block's position in the file), then each block
     // led by its first scanline and its size.
     const std::vector<uint8_t> header = exr_header(w, h);
     size_t size = header.size() + sizeof(uint64_t) * blocks;
     std::vector<uint8_t> table;
-    for (const std::vector<uint8_t>& d : data) {
+    for (const Placed& block : placed) {
         put_le<uint64_t>(table, size);
-        size += 8 + d.size();
+        size += 8 + block.size;
     }
     EncodedFile file;
-    file.data.reset(new uint8_t[size]);
+    file.data.resize(size);
     file.size = size;
-    uint8_t* p = file.data.get();
+    uint8_t* p = file.data.data();
     std::memcpy(p, header.data(), header.size());
     p += header.size();
     std::memcpy(p, table.data(), table.size());
@@ -227,11 +271,13 @@ EncodedFile encode_exr(const Image& image, Compression c)
     for (int b = 0; b < blocks; ++b) {
         lead.clear();
         put_le<int32_t>(lead, b * per_block);
-        put_le<int32_t>(lead, static_cast<int32_t>(data[b].size()));
+        put_le<int32_t>(lead, static_cast<int32_t>(placed[b].size));
         std::memcpy(p, lead.data(), 8);
-        std::memcpy(p + 8, data[b].data(), data[b].size());
-        p += 8 + data[b].size();
+        std::memcpy(p + 8, placed[b].data, placed[b].size);
+        p += 8 + placed[b].size;
     }
+    for (PlaneVector<uint8_t>& buffer : buffers)
+        buffer_pool().give_back(std::move(buffer));
     return file;
 }
 

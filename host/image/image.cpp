@@ -10,6 +10,7 @@
 
 #include "host/common/errors.h"
 #include "host/common/file_names.h"
+#include "host/common/first_touch.h"
 #include "host/image/image_encode.h"
 #include "host/image/oiio_module.h"
 
@@ -29,14 +30,24 @@ void Image::allocate(int w, int h, int s, PixelFormat f)
     height = h;
     stride = s;
     format = f;
-    size_t n = static_cast<size_t>(s) * h;
+    const size_t n = static_cast<size_t>(s) * h;
+    // New planes are zeroed over the cores (a 1080p float image is 33 MB of first touches).
+    std::vector<MemoryRange> fresh;
+    const auto size = [n, &fresh](auto& plane) {
+        if (plane.size() != n) {
+            plane = {};
+            plane.resize(n);
+            fresh.push_back({plane.data(), n * sizeof(plane[0])});
+        }
+    };
     if (f == PixelFormat::Rgba8) {
-        rgba8.resize(n);
+        size(rgba8);
         r.clear(), g.clear(), b.clear(), a.clear();
     } else {
         rgba8.clear();
-        r.resize(n), g.resize(n), b.resize(n), a.resize(n);
+        size(r), size(g), size(b), size(a);
     }
+    zero_in_parallel(fresh);
 }
 
 void check_output_path(const std::filesystem::path& file, const char* option)

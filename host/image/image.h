@@ -18,10 +18,12 @@ struct Image {
     int height = 0;
     int stride = 0;
     PixelFormat format = PixelFormat::Rgba8;
-    AlignedVector<uint32_t> rgba8;
-    AlignedVector<float> r, g, b, a;
+    PlaneVector<uint32_t> rgba8;
+    PlaneVector<float> r, g, b, a;
 
     size_t index(int x, int y) const { return static_cast<size_t>(y) * stride + x; }
+    // Sizes the format's planes (and empties the others); new elements are 0, those of a
+    // plane that had this size keep their values.
     void allocate(int width, int height, int stride, PixelFormat format);
 };
 

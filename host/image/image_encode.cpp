@@ -92,7 +92,7 @@ EncodedFile encode_png(const Image& image, Compression c)
     const size_t row = static_cast<size_t>(w) * 4;
     // The filtered scanlines, each led by its filter type byte: reused by each thread (a
     // fresh 8 MiB buffer would cost a page fault per 4 KiB at every image).
-    thread_local std::vector<uint8_t> filtered;
+    thread_local PlaneVector<uint8_t> filtered;
     thread_local std::vector<uint8_t> scratch[2];
     filtered.resize((row + 1) * h);
     scratch[0].resize(row), scratch[1].resize(row);
@@ -113,9 +113,11 @@ EncodedFile encode_png(const Image& image, Compression c)
     constexpr size_t kHead = 8 + 25 + 8;
     const size_t bound = zlib_bound(filtered.size());
     EncodedFile file;
-    file.data.reset(new uint8_t[kHead + bound + 4 + 12]);
-    uint8_t* p = file.data.get();
-    const size_t n = zlib_compress(filtered.data(), filtered.size(), c, p + kHead, bound);
+    file.data.resize(kHead + bound + 4 + 12);
+    uint8_t* p = file.data.data();
+    const size_t n =
+        zlib_compress(filtered.data(), filtered.size(),
+                      c == Compression::Fast ? ZlibEncoder::Igzip1 : ZlibEncoder::Libdeflate12, p + kHead, bound);
     static const uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
     std::memcpy(p, kSignature, 8);
     put_u32(p + 8, 13);
@@ -144,7 +146,7 @@ void write_file_bytes(const EncodedFile& bytes, const std::filesystem::path& fil
         throw input_error(name, ": cannot write the image (", std::strerror(errno), ")");
     size_t done = 0;
     while (done < bytes.size) {
-        const ssize_t n = ::write(fd, bytes.data.get() + done, bytes.size - done);
+        const ssize_t n = ::write(fd, bytes.data.data() + done, bytes.size - done);
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0) {

@@ -4,15 +4,14 @@
 // standard files that OpenImageIO, oiiotool, browsers and OpenEXR tools read.
 //
 // Two settings (--compression, host/cli/main.cpp; the job file's "compression", host/batch.h):
-//   fast  (default) igzip level 1: a 1080p PNG in about 10 ms on one core, a 1080p float
-//         EXR in about 50 ms of CPU (spread over the cores), about 1.6 MB where an
-//         uncompressed one is 33 MB.
+//   fast  (default) igzip: PNG at level 1, a 1080p render in about 14 ms on one core;
+//         EXR at level 0, a 1080p float render in about 70 ms of CPU spread over the
+//         cores, 6.9 MB where an uncompressed one is 33 MB (host/image/zlib_stream.h).
 //   small libdeflate level 12: several times slower, smaller files; see the README.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
-#include <memory>
 #include <string>
 
 #include "host/image/image.h"
@@ -25,9 +24,10 @@ enum class Compression { Fast, Small };
 Compression parse_compression(const std::string& text, const std::string& who);
 const char* compression_name(Compression c);
 
-// A file's bytes, encoded in memory.
+// A file's bytes, encoded in memory: the first `size` of `data` (page-aligned, in huge
+// pages when large, and unwritten beyond what the encoder wrote: host/common/aligned.h).
 struct EncodedFile {
-    std::unique_ptr<uint8_t[]> data;
+    PlaneVector<uint8_t> data;
     size_t size = 0;
 };
 

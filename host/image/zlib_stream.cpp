@@ -11,10 +11,10 @@
 
 namespace clshade {
 
-size_t zlib_compress(const uint8_t* in, size_t n, Compression c, uint8_t* out, size_t capacity)
+size_t zlib_compress(const uint8_t* in, size_t n, ZlibEncoder e, uint8_t* out, size_t capacity)
 {
     CLS_CHECK(capacity >= zlib_bound(n));
-    if (c == Compression::Small) {
+    if (e == ZlibEncoder::Libdeflate12) {
         libdeflate_compressor* z = libdeflate_alloc_compressor(12);
         if (!z)
             throw std::bad_alloc();
@@ -24,13 +24,15 @@ size_t zlib_compress(const uint8_t* in, size_t n, Compression c, uint8_t* out, s
         return size;
     }
     CLS_CHECK(n < UINT32_MAX && capacity < UINT32_MAX); // igzip counts in 32 bits
-    // igzip's level 1 works in a buffer of its own: one a thread, kept.
-    thread_local std::vector<uint8_t> level_buffer(ISAL_DEF_LVL1_DEFAULT);
     isal_zstream s;
     isal_deflate_stateless_init(&s);
-    s.level = 1;
-    s.level_buf = level_buffer.data();
-    s.level_buf_size = static_cast<uint32_t>(level_buffer.size());
+    if (e == ZlibEncoder::Igzip1) {
+        // Level 1 works in a buffer of its own: one a thread, kept. Level 0 needs none.
+        thread_local std::vector<uint8_t> level_buffer(ISAL_DEF_LVL1_DEFAULT);
+        s.level = 1;
+        s.level_buf = level_buffer.data();
+        s.level_buf_size = static_cast<uint32_t>(level_buffer.size());
+    }
     s.gzip_flag = IGZIP_ZLIB;
     s.next_in = const_cast<uint8_t*>(in);
     s.avail_in = static_cast<uint32_t>(n);

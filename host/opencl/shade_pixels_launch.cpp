@@ -48,7 +48,7 @@ std::vector<cl::Buffer> image_output_buffers(cl::Context& context, Image& out)
     const size_t plane = static_cast<size_t>(out.stride) * out.height * sizeof(float);
     std::vector<cl::Buffer> buffers;
     if (out.format == PixelFormat::Float) {
-        for (AlignedVector<float>* p : {&out.r, &out.g, &out.b, &out.a})
+        for (PlaneVector<float>* p : {&out.r, &out.g, &out.b, &out.a})
             buffers.emplace_back(context, flags, plane, p->data());
     } else {
         buffers.emplace_back(context, flags, plane, out.rgba8.data());

@@ -100,7 +100,7 @@ void fill_background(Image& out, size_t base, int count, const ClsFrame& frame, 
         for (int i = 0; i < count / 4; ++i)
             _mm_stream_si128(p + i, v);
     } else {
-        AlignedVector<float>* planes[4] = {&out.r, &out.g, &out.b, &out.a};
+        PlaneVector<float>* planes[4] = {&out.r, &out.g, &out.b, &out.a};
         for (int c = 0; c < 4; ++c) {
             const __m128 v = _mm_set1_ps(frame.background[c]);
             float* p = planes[c]->data() + base;

@@ -653,7 +653,7 @@ std::vector<StressCase> make_stress_cases(uint64_t seed, size_t samples, size_t 
 StressResult evaluate(const StressCase& c, const Image& kernel, const ReferenceImage& reference)
 {
     CLS_CHECK(kernel.format == PixelFormat::Float && kernel.stride == c.gbuffer.stride);
-    const AlignedVector<float>* planes[4] = {&kernel.r, &kernel.g, &kernel.b, &kernel.a};
+    const PlaneVector<float>* planes[4] = {&kernel.r, &kernel.g, &kernel.b, &kernel.a};
     return evaluate_with(c, reference, true,
                          [&](size_t i, int ch) { return static_cast<double>((*planes[ch])[i]); });
 }
