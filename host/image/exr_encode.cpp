@@ -117,62 +117,73 @@ const uint8_t* channel_row(const Image& image, int k, int y, std::vector<float>&
     return reinterpret_cast<const uint8_t*>(row);
 }
 
-// OpenEXR's ZIP preprocessing (ImfZip.cpp), first half: the block's bytes are split into
-// the even ones and the odd ones. A row has an even number of bytes, so the block's even
-// bytes are each row's even bytes in turn: n bytes of `row` go to *even and *odd.
-void split_bytes(const uint8_t* row, size_t n, uint8_t*& even, uint8_t*& odd)
-{
-    size_t i = 0;
-#if defined(__SSE2__)
-    const __m128i low = _mm_set1_epi16(0x00FF);
-    for (; i + 32 <= n; i += 32) {
-        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i));
-        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i + 16));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(even),
-                         _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low)));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(odd), _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8)));
-        even += 16, odd += 16;
-    }
-#endif
-    for (; i < n; i += 2)
-        *even++ = row[i], *odd++ = row[i + 1];
-}
+// OpenEXR's ZIP preprocessing (ImfZip.cpp) in one pass: a block's n bytes are split into
+// the even ones, then the odd ones, and each byte of that sequence is replaced by its
+// difference from the one before, plus 128 (modulo 256); the first stays. A row has an even
+// number of bytes, so the block's even bytes are each row's even bytes in turn. Both halves
+// start as if after a byte 128, which keeps the first byte; the odd half's first byte,
+// whose predecessor is the last even byte, is mended by finish().
+class ZipPredictor {
+public:
+    ZipPredictor(uint8_t* out, size_t n) : even_(out), odd_(out + n / 2), odd_first_(out + n / 2) {}
 
-// The second half: each byte replaced by its difference from the one before, plus 128
-// (modulo 256); the first stays.
-void predict(const uint8_t* split, size_t n, uint8_t* out)
-{
-    out[0] = split[0];
-    size_t i = 1;
+    // The next n bytes of the block (n even).
+    void add(const uint8_t* row, size_t n)
+    {
+        size_t i = 0;
 #if defined(__SSE2__)
-    const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
-    for (; i + 16 <= n; i += 16) {
-        const __m128i now = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split + i));
-        const __m128i before = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split + i - 1));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm_xor_si128(_mm_sub_epi8(now, before), bias));
-    }
+        const __m128i low = _mm_set1_epi16(0x00FF);
+        const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
+        // The previous 16 bytes of each half; only their last byte is read.
+        __m128i even_before = _mm_slli_si128(_mm_cvtsi32_si128(last_even_), 15);
+        __m128i odd_before = _mm_slli_si128(_mm_cvtsi32_si128(last_odd_), 15);
+        for (; i + 32 <= n; i += 32) {
+            const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i));
+            const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i + 16));
+            const __m128i even = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+            const __m128i odd = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+            // Each byte's predecessor: the vector moved up a byte, the last one before in front.
+            const __m128i even_prev = _mm_or_si128(_mm_slli_si128(even, 1), _mm_srli_si128(even_before, 15));
+            const __m128i odd_prev = _mm_or_si128(_mm_slli_si128(odd, 1), _mm_srli_si128(odd_before, 15));
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(even_), _mm_xor_si128(_mm_sub_epi8(even, even_prev), bias));
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(odd_), _mm_xor_si128(_mm_sub_epi8(odd, odd_prev), bias));
+            even_before = even, odd_before = odd;
+            even_ += 16, odd_ += 16;
+        }
+        last_even_ = static_cast<uint8_t>(_mm_cvtsi128_si32(_mm_srli_si128(even_before, 15)));
+        last_odd_ = static_cast<uint8_t>(_mm_cvtsi128_si32(_mm_srli_si128(odd_before, 15)));
 #endif
-    for (; i < n; ++i)
-        out[i] = static_cast<uint8_t>(split[i] - split[i - 1] + 128);
-}
+        for (; i < n; i += 2) {
+            *even_++ = static_cast<uint8_t>(row[i] - last_even_ + 128);
+            *odd_++ = static_cast<uint8_t>(row[i + 1] - last_odd_ + 128);
+            last_even_ = row[i], last_odd_ = row[i + 1];
+        }
+    }
+
+    void finish() { *odd_first_ = static_cast<uint8_t>(*odd_first_ - last_even_ + 128); }
+
+private:
+    uint8_t* even_;
+    uint8_t* odd_;
+    uint8_t* odd_first_;
+    uint8_t last_even_ = 128, last_odd_ = 128;
+};
 
 // One block: scanlines [y, y + lines), each as its A, B, G and R values, into out (room
 // for zlib_bound(4 * row * lines) bytes); returns its size. Stored uncompressed where the
 // stream would not be smaller (as OpenEXR does; readers tell the two apart by the size).
-// `work` holds the split and predicted bytes (2 * 4 * row * lines).
+// `work` holds the predicted bytes (4 * row * lines).
 size_t encode_block(const Image& image, int y, int lines, Compression c, uint8_t* work, uint8_t* out)
 {
     const size_t row = sizeof(float) * image.width;
     const size_t n = 4 * row * lines;
     std::vector<float> scratch; // used by RGBA8 images only
-    uint8_t* split = work;
-    uint8_t* predicted = work + n;
-    uint8_t* even = split;
-    uint8_t* odd = split + n / 2;
+    uint8_t* predicted = work;
+    ZipPredictor predictor(predicted, n);
     for (int l = 0; l < lines; ++l)
         for (int k = 0; k < 4; ++k)
-            split_bytes(channel_row(image, k, y + l, scratch), row, even, odd);
-    predict(split, n, predicted);
+            predictor.add(channel_row(image, k, y + l, scratch), row);
+    predictor.finish();
     const size_t size = zlib_compress(
         predicted, n, c == Compression::Fast ? ZlibEncoder::Igzip0 : ZlibEncoder::Libdeflate12, out, zlib_bound(n));
     if (size < n)
@@ -238,11 +249,11 @@ EncodedFile encode_exr(const Image& image, Compression c)
         const size_t mine = (blocks - t + threads - 1) / threads;
         PlaneVector<uint8_t>& buffer = buffers[t];
         buffer = buffer_pool().take();
-        const size_t need = 2 * block_bytes + mine * zlib_bound(block_bytes);
+        const size_t need = block_bytes + mine * zlib_bound(block_bytes);
         if (buffer.size() < need)
             buffer = {}; // a new allocation, not a copy of the old bytes
         buffer.resize(need);
-        uint8_t* out = buffer.data() + 2 * block_bytes;
+        uint8_t* out = buffer.data() + block_bytes;
         for (int b = t; b < blocks; b += threads) {
             const size_t size =
                 encode_block(image, b * per_block, std::min(per_block, h - b * per_block), c, buffer.data(), out);
