@@ -4,8 +4,8 @@
 // and an RGBA8 image as its own bytes.
 #include <algorithm>
 #include <cstdint>
-#include <string>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
@@ -136,8 +136,8 @@ TEST(ImageEncode, ExrRoundTripsEveryFloatInBothCompressions)
 }
 
 // The encoder keeps its threads' buffers between images: a large image, a small one and
-// the large one again (a pattern each image's pixels give by their own formula) must each
-// come back as themselves, over more blocks than threads (1080 lines: 68 blocks).
+// another large one (each image's pixels from a formula of its own) must each come back as
+// themselves, over more blocks than threads (1080 lines: 68 blocks).
 TEST(ImageEncode, ExrOfImagesOfDifferentSizesInTurnKeepsEachOnesPixels)
 {
     const auto make = [](int w, int h, float seed) {
@@ -150,8 +150,8 @@ TEST(ImageEncode, ExrOfImagesOfDifferentSizesInTurnKeepsEachOnesPixels)
             }
         return im;
     };
-    const Image large = make(1920, 1080, 0.25f), small = make(33, 17, 7.0f);
-    for (const Image* im : {&large, &small, &large}) {
+    const Image large = make(1920, 1080, 0.25f), small = make(33, 17, 7.0f), other = make(1920, 1080, 0.5f);
+    for (const Image* im : {&large, &small, &other}) {
         const auto file = test::temp_dir() / ("turn-" + std::to_string(im->width) + ".exr");
         write_image(*im, file, Compression::Fast);
         auto in = OIIO::ImageInput::open(file.string());
@@ -173,7 +173,7 @@ TEST(ImageEncode, ExrOfImagesOfDifferentSizesInTurnKeepsEachOnesPixels)
 
 // Image::allocate: new planes are 0 (zeroed over the cores, in 2 MiB blocks: a size that
 // does not end on a block), a plane of the same size keeps its values, and a new size
-// zeroes again.
+// zeroes again, also a smaller one, which reuses the memory that held the old values.
 TEST(ImageAllocate, NewPlanesAreZeroAndAPlaneOfTheSameSizeKeepsItsValues)
 {
     Image im;
@@ -190,7 +190,8 @@ TEST(ImageAllocate, NewPlanesAreZeroAndAPlaneOfTheSameSizeKeepsItsValues)
     std::fill(im.r.begin(), im.r.end(), 2.0f);
     im.allocate(w, h, w, PixelFormat::Float);
     EXPECT_EQ(count_nonzero(im.r), static_cast<long>(w) * h);
-    im.allocate(w + 1, h, w + 1, PixelFormat::Float);
+    im.allocate(w - 1, h, w - 1, PixelFormat::Float);
+    ASSERT_EQ(im.r.size(), static_cast<size_t>(w - 1) * h);
     EXPECT_EQ(count_nonzero(im.r), 0);
     im.allocate(w, h, w, PixelFormat::Rgba8);
     EXPECT_TRUE(im.r.empty());

@@ -77,9 +77,10 @@ struct UnwrittenAlignedAllocator : AlignedAllocator<T> {
     }
 };
 
-// A G-buffer plane: page-aligned, and resizable without writing (GBuffer::allocate):
-// `PlaneVector<float> v(n)` and `v.resize(n)` leave the new elements indeterminate, to be
-// written before they are read; `assign` and `resize(n, value)` write as usual.
+// A plane (a G-buffer's or an image's) or a buffer that its producer writes in full:
+// page-aligned, and resizable without writing. `PlaneVector<float> v(n)` and `v.resize(n)`
+// leave the new elements indeterminate, to be written before they are read; `assign` and
+// `resize(n, value)` write as usual.
 template <typename T>
 using PlaneVector = std::vector<T, UnwrittenAlignedAllocator<T>>;
 

@@ -207,14 +207,17 @@ public:
         free_.pop_back();
         return buffer;
     }
+    // Kept up to one a thread, and none over 64 MiB (on two threads, a frame above about 8
+    // megapixels): the pool's memory is not in --max-memory's account.
     void give_back(PlaneVector<uint8_t> buffer)
     {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (free_.size() < static_cast<size_t>(worker_threads()))
+        if (free_.size() < static_cast<size_t>(worker_threads()) && buffer.capacity() <= kMaxKept)
             free_.push_back(std::move(buffer));
     }
 
 private:
+    static constexpr size_t kMaxKept = size_t(64) << 20;
     std::mutex mutex_;
     std::vector<PlaneVector<uint8_t>> free_;
 };
@@ -251,7 +254,7 @@ EncodedFile encode_exr(const Image& image, Compression c)
         buffer = buffer_pool().take();
         const size_t need = block_bytes + mine * zlib_bound(block_bytes);
         if (buffer.size() < need)
-            buffer = {}; // a new allocation, not a copy of the old bytes
+            buffer = {}; // emptied first: a growing resize copies nothing
         buffer.resize(need);
         uint8_t* out = buffer.data() + block_bytes;
         for (int b = t; b < blocks; b += threads) {

@@ -26,28 +26,35 @@ PixelFormat output_format(const std::filesystem::path& file)
 
 void Image::allocate(int w, int h, int s, PixelFormat f)
 {
-    width = w;
-    height = h;
-    stride = s;
-    format = f;
     const size_t n = static_cast<size_t>(s) * h;
     // New planes are zeroed over the cores (a 1080p float image is 33 MB of first touches).
     std::vector<MemoryRange> fresh;
     const auto size = [n, &fresh](auto& plane) {
         if (plane.size() != n) {
-            plane = {};
+            plane = {}; // emptied first: a growing resize copies nothing
             plane.resize(n);
             fresh.push_back({plane.data(), n * sizeof(plane[0])});
         }
     };
-    if (f == PixelFormat::Rgba8) {
-        size(rgba8);
-        r.clear(), g.clear(), b.clear(), a.clear();
-    } else {
-        rgba8.clear();
-        size(r), size(g), size(b), size(a);
+    try {
+        if (f == PixelFormat::Rgba8) {
+            size(rgba8);
+            r.clear(), g.clear(), b.clear(), a.clear();
+        } else {
+            rgba8.clear();
+            size(r), size(g), size(b), size(a);
+        }
+        zero_in_parallel(fresh);
+    } catch (...) {
+        // No plane is left sized but unwritten, to be taken later for one whose values hold.
+        rgba8.clear(), r.clear(), g.clear(), b.clear(), a.clear();
+        width = height = stride = 0;
+        throw;
     }
-    zero_in_parallel(fresh);
+    width = w;
+    height = h;
+    stride = s;
+    format = f;
 }
 
 void check_output_path(const std::filesystem::path& file, const char* option)

@@ -22,8 +22,9 @@ struct Image {
     PlaneVector<float> r, g, b, a;
 
     size_t index(int x, int y) const { return static_cast<size_t>(y) * stride + x; }
-    // Sizes the format's planes (and empties the others); new elements are 0, those of a
-    // plane that had this size keep their values.
+    // Sizes the format's planes to stride * height elements and empties the others. A plane
+    // whose element count changes is all 0; one that had that count keeps its values (a
+    // recycled image: the shaders write every pixel). On a throw the image is left empty.
     void allocate(int width, int height, int stride, PixelFormat format);
 };
 
