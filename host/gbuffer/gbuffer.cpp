@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "host/common/errors.h"
-#include "host/common/parallel.h"
+#include "host/common/parallel_fill.h"
 
 namespace clshade {
 namespace {
@@ -50,32 +50,27 @@ void GBuffer::allocate(int w, int h, bool with_barycentrics, size_t max_bytes, b
         else
             t->clear();
     }
-    if (fill == PlaneFill::Unwritten) {
-        // From empty planes, so that each allocation is n elements and nothing is copied.
-        const auto size = [n](auto* plane) {
-            if (plane->size() != n) {
-                *plane = {};
-                plane->resize(n);
-            }
-        };
+    // From empty planes, so that each allocation is n elements and nothing is copied.
+    const auto size = [n](auto* plane) {
+        if (plane->size() != n) {
+            *plane = {};
+            plane->resize(n);
+        }
+    };
+    for (PlaneVector<float>* plane : floats)
+        size(plane);
+    for (PlaneVector<uint32_t>* plane : words)
+        size(plane);
+    if (fill == PlaneFill::Uncovered) {
+        // Every float 0 and every word kNoMaterial (all bits set), over the cores
+        // (host/common/parallel_fill.h).
+        static_assert(kNoMaterial == 0xFFFFFFFFu, "kNoMaterial is filled byte by byte");
+        std::vector<FillRange> ranges;
         for (PlaneVector<float>* plane : floats)
-            size(plane);
+            ranges.push_back({plane->data(), n * sizeof(float), 0});
         for (PlaneVector<uint32_t>* plane : words)
-            size(plane);
-    } else {
-        // A new G-buffer's pages are touched first here: spread over the cores, a plane each
-        // (the kernel zeroes a page at its first touch, on the touching thread), into huge
-        // pages where the allocator got them (host/common/aligned.h).
-        const int planes = static_cast<int>(floats.size() + words.size());
-        const int threads = std::min(worker_threads(), planes);
-        run_parallel(threads, [&](int t) {
-            for (int k = t; k < planes; k += threads) {
-                if (k < static_cast<int>(floats.size()))
-                    floats[k]->assign(n, 0.0f);
-                else
-                    words[k - floats.size()]->assign(n, kNoMaterial);
-            }
-        });
+            ranges.push_back({plane->data(), n * sizeof(uint32_t), 0xFF});
+        fill_in_parallel(ranges);
     }
     width = w;
     height = h;

@@ -10,7 +10,7 @@
 
 #include "host/common/errors.h"
 #include "host/common/file_names.h"
-#include "host/common/first_touch.h"
+#include "host/common/parallel_fill.h"
 #include "host/image/image_encode.h"
 #include "host/image/oiio_module.h"
 
@@ -28,12 +28,12 @@ void Image::allocate(int w, int h, int s, PixelFormat f)
 {
     const size_t n = static_cast<size_t>(s) * h;
     // New planes are zeroed over the cores (a 1080p float image is 33 MB of first touches).
-    std::vector<MemoryRange> fresh;
+    std::vector<FillRange> fresh;
     const auto size = [n, &fresh](auto& plane) {
         if (plane.size() != n) {
             plane = {}; // emptied first: a growing resize copies nothing
             plane.resize(n);
-            fresh.push_back({plane.data(), n * sizeof(plane[0])});
+            fresh.push_back({plane.data(), n * sizeof(plane[0]), 0});
         }
     };
     try {
@@ -44,7 +44,7 @@ void Image::allocate(int w, int h, int s, PixelFormat f)
             rgba8.clear();
             size(r), size(g), size(b), size(a);
         }
-        zero_in_parallel(fresh);
+        fill_in_parallel(fresh);
     } catch (...) {
         // No plane is left sized but unwritten, to be taken later for one whose values hold.
         rgba8.clear(), r.clear(), g.clear(), b.clear(), a.clear();
