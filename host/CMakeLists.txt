@@ -17,6 +17,7 @@
 # loading before main().
 
 add_library(clshade_model STATIC
+  common/output_files.cpp
   common/process_clock.cpp
   gbuffer/exr_header.cpp
   gbuffer/gbuffer.cpp
@@ -42,6 +43,7 @@ add_library(clshade_model STATIC
   reference/reference.cpp
   scene/mtl.cpp
   scene/scene.cpp
+  scene/scene_overrides.cpp
   texture/sampling.cpp
   texture/texture.cpp
   texture/uv_generation.cpp)
@@ -108,5 +110,12 @@ add_library(clshade_testing_images STATIC testing/image_files.cpp)
 target_link_libraries(clshade_testing_images
   PUBLIC clshade_testing PRIVATE OpenImageIO::OpenImageIO clshade_warnings)
 
-add_executable(clshade cli/main.cpp)
+# --version's text: the project's version and the source tree's `git describe`, written at
+# every build into version.cpp (rewritten only when it changes).
+add_custom_target(clshade_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_executable(clshade cli/main.cpp cli/commands.cpp cli/feedback.cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_dependencies(clshade clshade_version)
 target_link_libraries(clshade PRIVATE clshade_engine CLI11::CLI11 clshade_warnings)

@@ -306,13 +306,58 @@ TEST(BatchCli, RerunSkipsJobsWhoseParametersAndOutputMatchAndRedoesTheOthers)
     ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
     EXPECT_NE(output.find("3 done, 1 already done"), std::string::npos) << output;
     EXPECT_EQ(read_rows(b.out / "manifest.jsonl").size(), 4u);
-    // --reference is a parameter too: every job reruns, with its error recorded.
+    // --reference adds figures: the jobs without them rerun, keeping their hash; with the
+    // figures there, a rerun with or without --reference skips every job.
+    const std::vector<json> before = read_rows(b.out / "manifest.jsonl");
     ASSERT_EQ(test::run_command(batch_command(b, "--reference"), &output), 0) << output;
     EXPECT_NE(output.find("4 done, 0 already done"), std::string::npos) << output;
-    for (const json& row : read_rows(b.out / "manifest.jsonl")) {
-        ASSERT_TRUE(row.contains("reference")) << row.dump();
-        EXPECT_LT(row["reference"]["max_abs"].get<double>(), 1e-4) << row.dump();
+    const std::vector<json> after = read_rows(b.out / "manifest.jsonl");
+    ASSERT_EQ(after.size(), before.size());
+    for (size_t i = 0; i < after.size(); ++i) {
+        ASSERT_TRUE(after[i].contains("reference")) << after[i].dump();
+        EXPECT_LT(after[i]["reference"]["max_abs"].get<double>(), 1e-4) << after[i].dump();
+        EXPECT_EQ(after[i]["hash"], before[i]["hash"]) << "--reference changed job " << i << "'s identity";
     }
+    ASSERT_EQ(test::run_command(batch_command(b, "--reference"), &output), 0) << output;
+    EXPECT_NE(output.find("0 done, 4 already done"), std::string::npos) << output;
+    ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
+    EXPECT_NE(output.find("0 done, 4 already done"), std::string::npos) << output;
+}
+
+// A compare-mode job writes its three images, as render does, and its row names them; a
+// light appended with "lights.-" to a scene of default lights adds to them.
+TEST(BatchCli, CompareJobsWriteTheirThreeImagesAndLightsAppendToTheDefault)
+{
+    json scene = base_scene("sphere.obj", 40, 30);
+    scene.erase("lights");
+    const json jobs = json::array({{{"output", "cmp.png"}, {"set", {{"shading.mode", "compare"}}}},
+                                   {{"output", "one.png"}},
+                                   {{"output", "two.png"},
+                                    {"set", {{"lights.-", {{"position", {0, 0, 5, 1}}, {"diffuse", {1, 0, 0}},
+                                                          {"specular", {0, 0, 0}}, {"ambient", {0, 0, 0, 0}}}}}}}});
+    BatchDir b = make_batch(scene, jobs);
+    std::string output;
+    ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
+    for (const char* file : {"cmp.png", "cmp.vertex.png", "cmp.diff.png"})
+        EXPECT_EQ(read_image_float(b.out / file).width, 40) << file;
+    bool listed = false;
+    for (const json& row : read_rows(b.out / "manifest.jsonl"))
+        if (row["output"] == "cmp.png") {
+            EXPECT_EQ(row["vertex_output"], "cmp.vertex.png") << row.dump();
+            EXPECT_EQ(row["diff_output"], "cmp.diff.png") << row.dump();
+            listed = true;
+        }
+    EXPECT_TRUE(listed);
+    // The second light only adds red: green and blue as with the default light alone
+    // (within a step of 8 bits: the two-light kernel variant may round otherwise).
+    const Image one = read_image_float(b.out / "one.png"), two = read_image_float(b.out / "two.png");
+    size_t redder = 0;
+    for (size_t i = 0; i < one.r.size(); ++i) {
+        EXPECT_NEAR(two.g[i], one.g[i], 1.001 / 255);
+        EXPECT_NEAR(two.b[i], one.b[i], 1.001 / 255);
+        redder += two.r[i] > one.r[i] + 1.5 / 255;
+    }
+    EXPECT_GT(redder, 100u);
 }
 
 TEST(BatchCli, SigintStopsAfterTheCurrentJobWithAConsistentManifest)
@@ -467,7 +512,7 @@ TEST(BatchCli, StatusListsMissingFailedAndDuplicatedJobsAndExitsZeroOnlyWhenEach
     EXPECT_NE(output.find("missing.obj"), std::string::npos) << output;
 
     // --shard has no meaning with --status; no output folder: nothing ran; a file: refused.
-    EXPECT_EQ(test::run_command(batch_command(b, "--status --shard 0/3"), &output), 1) << output;
+    EXPECT_EQ(test::run_command(batch_command(b, "--status --shard 0/3"), &output), 2) << output;
     fs::remove_all(b.out);
     EXPECT_EQ(test::run_command(batch_command(b, "--status"), &output), 4) << output;
     EXPECT_NE(output.find("10 jobs: 0 done once, 10 missing, 0 not done, 0 duplicated (no output folder: nothing "

@@ -1,6 +1,6 @@
 // The clshade executable end to end: render writes the image and the statistics; the
 // G-buffer written by `render --gbuffer-out` shades to the same image with `shade`;
-// `info` lists a device; exit codes are 0 ok, 1 usage, 2 bad input, 3 device; and every
+// `info` lists a device; exit codes are 0 ok, 2 usage and bad input, 3 device; and every
 // bad input gets one line on stderr naming the file, the field and the value, a non-zero
 // exit, and leaves no output file and no temporary file behind.
 #include <algorithm>
@@ -20,27 +20,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-    int code = -1;
-    std::string out, err;
-};
+using Result = test::CliStreams;
 
-// Runs `clshade ARGS` in folder `work` (with optional environment assignments first);
-// stdout and stderr are kept apart, stderr captured outside `work` so that the folder
-// holds only what clshade wrote.
 Result clshade(const fs::path& work, const std::string& args, const std::string& env = "")
 {
-    const fs::path err = work.parent_path() / "stderr.txt";
-    Result r;
-    // run_command adds 2>&1 after the command: the braces keep it off clshade's stderr.
-    r.code = test::run_command("{ cd '" + work.string() + "' && ( " + env + " '" + test::clshade_binary() + "' " +
-                                   args + " ) 2>'" + err.string() + "'; }",
-                               &r.out);
-    std::ifstream in(err);
-    std::stringstream text;
-    text << in.rdbuf();
-    r.err = text.str();
-    return r;
+    return test::clshade_streams(work, args, env);
 }
 
 std::set<std::string> listing(const fs::path& dir)
@@ -210,14 +194,14 @@ TEST(CliInfo, ListsADeviceAndTheChoice)
     EXPECT_NE(r.out.find("clshade uses device"), std::string::npos) << r.out;
 }
 
-// Exit code 1: usage errors (CLI11 prints its own help line).
-TEST(CliExitCodes, UsageErrorsExitWith1)
+// Exit code 2: usage errors, as bad input (tests/cli_grammar_test.cpp has their messages).
+TEST(CliExitCodes, UsageErrorsExitWith2)
 {
     const fs::path work = work_folder();
-    EXPECT_EQ(clshade(work, "").code, 1);
-    EXPECT_EQ(clshade(work, "render scene.json").code, 1) << "missing -o";
-    EXPECT_EQ(clshade(work, "render scene.json -o out.png --no-such-option").code, 1);
-    EXPECT_EQ(clshade(work, "paint scene.json").code, 1);
+    EXPECT_EQ(clshade(work, "").code, 2);
+    EXPECT_EQ(clshade(work, "render scene.json").code, 2) << "missing -o";
+    EXPECT_EQ(clshade(work, "render scene.json -o out.png --no-such-option").code, 2);
+    EXPECT_EQ(clshade(work, "paint scene.json").code, 2);
     EXPECT_EQ(listing(work), (std::set<std::string>{"scene.json", "sphere.obj"}));
 }
 
@@ -439,8 +423,8 @@ const BadInput kSceneAndOptionCases[] = {
      "render scene.json -o out.png --gbuffer-out gb.png",
      {"--gbuffer-out", "gb.png", ".exr"}},
     {"StatsFolderMissing", {}, "render scene.json -o out.png --stats nodir/s.json", {"--stats", "nodir"}},
-    // Fails only when the image is written, after rendering: the temporary file goes too.
-    {"OutputBlockedByAFolder", {}, "render scene.json -o taken.png", {"taken.png", "cannot write"}},
+    // A folder where the image would go: refused before rendering (host/common/output_files.h).
+    {"OutputBlockedByAFolder", {}, "render scene.json -o taken.png", {"-o: \"taken.png\"", "is a folder"}},
 };
 INSTANTIATE_TEST_SUITE_P(Scene, CliBadInput, testing::ValuesIn(kSceneAndOptionCases), case_name);
 

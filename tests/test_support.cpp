@@ -162,4 +162,16 @@ int clshade_in(const std::filesystem::path& work, const std::string& args, std::
     return run_command("cd '" + work.string() + "' && " + env + " '" + clshade_binary() + "' " + args, output);
 }
 
+CliStreams clshade_streams(const std::filesystem::path& work, const std::string& args, const std::string& env)
+{
+    const std::filesystem::path err = work.parent_path() / "stderr.txt";
+    CliStreams r;
+    // run_command adds 2>&1 after the command: the braces keep it off clshade's stderr.
+    r.code = run_command("{ cd '" + work.string() + "' && ( " + env + " '" + clshade_binary() + "' " + args +
+                             " ) 2>'" + err.string() + "'; }",
+                         &r.out);
+    r.err = read_file(err);
+    return r;
+}
+
 } // namespace clshade::test

@@ -50,6 +50,15 @@ inline const char* clshade_binary() { return CLSHADE_BINARY; }
 // ("NAME=value ..."); returns its exit status and puts stdout and stderr in *output.
 int clshade_in(const std::filesystem::path& work, const std::string& args, std::string* output = nullptr,
                const std::string& env = "");
+// `clshade ARGS` run in folder `work` with the environment assignments `env`: its exit
+// status, and its stdout and stderr apart (stderr captured outside `work`, so that the
+// folder holds only what clshade wrote).
+struct CliStreams {
+    int code = -1;
+    std::string out, err;
+};
+CliStreams clshade_streams(const std::filesystem::path& work, const std::string& args, const std::string& env = "");
+
 // `clshade ARGUMENTS` run from the current folder: its exit status and its stdout + stderr.
 struct CliRun {
     int status;

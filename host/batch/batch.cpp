@@ -25,6 +25,8 @@
 #include "host/common/errors.h"
 #include "host/common/file_names.h"
 #include "host/common/fnv1a.h"
+#include "host/common/output_files.h"
+#include "host/scene/scene_overrides.h"
 #include "host/image/image.h"
 #include "host/batch/progress.h"
 #include "host/render/memory_budget.h"
@@ -115,7 +117,7 @@ struct ResolvedJob {
     bool full_render = false; // not through the shared G-buffer (vertex modes, masks)
 };
 
-ResolvedJob resolve_job(const JobFile& jf, const BatchJob& job, bool reference)
+ResolvedJob resolve_job(const JobFile& jf, const BatchJob& job)
 {
     const std::string file = jf.file.string();
     ResolvedJob r;
@@ -151,8 +153,9 @@ ResolvedJob resolve_job(const JobFile& jf, const BatchJob& job, bool reference)
         stamps += o.mesh.string() + ":" + std::to_string(ec ? 0 : size) + ":" +
                   std::to_string(ec ? 0 : time.time_since_epoch().count()) + ";";
     }
-    r.hash = text_hash(dump(r.document) + "\n" + jf.base_dir.string() + "\n" + job.output + "\n" +
-                   (reference ? "reference" : "") + "\n" + stamps);
+    // --reference adds figures, not pixels: it is not part of the identity (a rerun with it
+    // renders the jobs whose rows lack the figures, plan_jobs).
+    r.hash = text_hash(dump(r.document) + "\n" + jf.base_dir.string() + "\n" + job.output + "\n" + stamps);
     return r;
 }
 
@@ -314,6 +317,7 @@ struct Work {
     double raster_ms = 0, shade_ms = 0, kernel_ms = 0, kernel_build_ms = 0, write_ms = 0, encode_ms = 0;
     Clock::time_point started;
     Image image;
+    std::optional<CompareImages> compare; // compare mode's per-vertex image and heat map
     RenderReport report;
     std::string error; // set: the job failed at the stage that set it
 };
@@ -353,119 +357,6 @@ private:
 };
 
 } // namespace
-
-std::vector<std::string> override_path(const std::string& key)
-{
-    std::vector<std::string> tokens;
-    if (key.empty())
-        throw input_error("override key \"\": expected a JSON pointer (\"/lights/0/position\") or a "
-                          "dotted path (\"lights.0.position\")");
-    if (key[0] == '/') {
-        // RFC 6901: "/" separates, "~1" is "/" and "~0" is "~".
-        std::string token;
-        for (size_t i = 1; i <= key.size(); ++i) {
-            if (i == key.size() || key[i] == '/') {
-                tokens.push_back(token);
-                token.clear();
-            } else if (key[i] == '~') {
-                if (i + 1 >= key.size() || (key[i + 1] != '0' && key[i + 1] != '1'))
-                    throw input_error("override key \"", key, "\": \"~\" must be followed by 0 or 1 "
-                                      "in a JSON pointer");
-                token += key[++i] == '0' ? '~' : '/';
-            } else {
-                token += key[i];
-            }
-        }
-    } else {
-        size_t start = 0;
-        while (true) {
-            const size_t dot = key.find('.', start);
-            tokens.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-            if (tokens.back().empty())
-                throw input_error("override key \"", key, "\": empty field name, expected a dotted "
-                                  "path such as \"lights.0.position\"");
-            if (dot == std::string::npos)
-                break;
-            start = dot + 1;
-        }
-    }
-    return tokens;
-}
-
-json apply_overrides(const json& document, const json& set, const std::string& where)
-{
-    json out = document;
-    if (!set.is_object())
-        throw input_error(where, ": got ", shown(set), ", expected an object of overrides");
-    for (auto it = set.begin(); it != set.end(); ++it) {
-        const std::string& key = it.key();
-        const json& value = it.value();
-        std::vector<std::string> tokens;
-        try {
-            tokens = override_path(key);
-        } catch (const InputError& e) {
-            throw input_error(where, ": ", e.what());
-        }
-        auto fail = [&](const std::string& at, const std::string& why) {
-            throw input_error(where, ": \"", key, "\": ", at.empty() ? "the scene" : at, " ", why);
-        };
-        json* node = &out;
-        std::string at; // the path walked so far, for messages
-        for (size_t i = 0; i < tokens.size(); ++i) {
-            const std::string& t = tokens[i];
-            const bool last = i + 1 == tokens.size();
-            if (node->is_null())
-                *node = json::object(); // a removed or null field: start it afresh
-            if (node->is_object()) {
-                if (last) {
-                    if (value.is_null())
-                        node->erase(t);
-                    else
-                        (*node)[t] = value;
-                } else {
-                    auto child = node->find(t);
-                    if (child == node->end()) {
-                        if (value.is_null())
-                            break; // removing what is not there
-                        node = &((*node)[t] = json::object());
-                    } else {
-                        node = &*child;
-                    }
-                }
-            } else if (node->is_array()) {
-                const size_t size = node->size();
-                size_t index = size;
-                const bool digits = !t.empty() && t.size() <= 9 &&
-                                    std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
-                                    (t.size() == 1 || t[0] != '0');
-                if (digits)
-                    index = std::stoul(t);
-                else if (t != "-")
-                    fail(at, "is an array, expected an index from 0 to " + std::to_string(size) +
-                                 " (or \"-\" to append), got \"" + t + "\"");
-                if (last && index == size) {
-                    if (!value.is_null())
-                        node->push_back(value);
-                } else if (index < size) {
-                    if (last && value.is_null())
-                        node->erase(index);
-                    else if (last)
-                        (*node)[index] = value;
-                    else
-                        node = &(*node)[index];
-                } else {
-                    fail(at, "has " + std::to_string(size) + " element" + (size == 1 ? "" : "s") +
-                                 ", expected an index from 0 to " + std::to_string(size - (last ? 0 : 1)) +
-                                 ", got " + t);
-                }
-            } else {
-                fail(at, "is " + shown(*node) + ", expected an object or an array to set \"" + t + "\" in");
-            }
-            at += (at.empty() ? "" : ".") + t;
-        }
-    }
-    return out;
-}
 
 JobFile load_job_file(const std::filesystem::path& file, std::istream* more_jobs)
 {
@@ -599,7 +490,7 @@ std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, c
         const BatchJob& job = jf.jobs[i];
         std::optional<ResolvedJob> r;
         try {
-            r = resolve_job(jf, job, options.reference);
+            r = resolve_job(jf, job);
         } catch (const std::exception&) {
             // Recorded as the job's failure when the pipeline gets to it.
         }
@@ -609,7 +500,8 @@ std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, c
             std::error_code size_ec;
             const auto bytes = std::filesystem::file_size(out_dir / job.output, size_ec);
             if (row.value("status", "") == "done" && row.value("hash", "") == r->hash &&
-                row.value("output", "") == job.output && !size_ec && row.value("bytes", uint64_t(0)) == bytes) {
+                row.value("output", "") == job.output && !size_ec && row.value("bytes", uint64_t(0)) == bytes &&
+                (!options.reference || row.contains("reference"))) {
                 kept.push_back(row);
                 continue;
             }
@@ -651,7 +543,7 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
     w->job = p.job;
     w->started = Clock::now();
     try {
-        ResolvedJob r = resolve_job(jf, jf.jobs[p.job], options.reference);
+        ResolvedJob r = resolve_job(jf, jf.jobs[p.job]);
         check_memory({r.scene.image.width, r.scene.image.height, r.scene.shading.mode != ShadingMode::Pixel,
                       output_format(jf.jobs[p.job].output), false, options.reference,
                       scene_uses_mapping(r.scene) && r.scene.shading.mode != ShadingMode::Vertex},
@@ -705,6 +597,27 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
     return w;
 }
 
+// Writes a job's image, and in compare mode its per-vertex image and heat map beside it
+// (compare_outputs), all or none.
+void write_job_images(Work& w, const std::filesystem::path& path, Compression compression)
+{
+    OutputFiles outputs;
+    std::vector<std::pair<const Image*, std::filesystem::path>> images = {{&w.image, outputs.add(path, "output")}};
+    if (w.compare) {
+        const CompareOutputs extra = compare_outputs(path);
+        images.push_back({&w.compare->vertex, outputs.add(extra.vertex, "output (per-vertex image)")});
+        images.push_back({&w.compare->diff, outputs.add(extra.diff, "output (difference image)")});
+    }
+    w.encode_ms = 0;
+    for (const auto& [image, file] : images) {
+        ImageWriteTimes times;
+        write_image(*image, file, compression, &times);
+        w.encode_ms += times.encode_ms;
+    }
+    outputs.commit();
+    w.compare.reset();
+}
+
 // The manifest row of a finished (or failed) job.
 Row manifest_row(const Work& w, const BatchJob& job, const BatchOptions& options, uint64_t bytes)
 {
@@ -731,6 +644,11 @@ Row manifest_row(const Work& w, const BatchJob& job, const BatchOptions& options
         row["pixels_covered"] = w.report.pixels_covered;
         if (w.report.reference)
             row["reference"] = to_json(*w.report.reference);
+        if (w.report.mode == ShadingMode::Compare) {
+            const CompareOutputs extra = compare_outputs(job.output);
+            row["vertex_output"] = extra.vertex.string();
+            row["diff_output"] = extra.diff.string();
+        }
     } else {
         row["error"] = w.error;
     }
@@ -780,8 +698,9 @@ void shade_job(Work& w, const JobFile& jf, const BatchOptions& options, Renderer
             const auto t = Clock::now();
             if (w.full_render) {
                 std::lock_guard lock(renderer_mutex);
-                CompareImages extra; // compare mode: only the per-pixel image is kept
-                w.image = renderer.render(*w.scene, request, w.report, &extra);
+                if (w.scene->shading.mode == ShadingMode::Compare)
+                    w.compare.emplace();
+                w.image = renderer.render(*w.scene, request, w.report, w.compare ? &*w.compare : nullptr);
                 w.raster_ms = w.report.raster_ms;
                 w.gbuffer = "rasterized";
                 ++rasterized;
@@ -882,10 +801,8 @@ BatchSummary run_batch(const BatchOptions& options)
             if (w.error.empty()) {
                 try {
                     const auto t = Clock::now();
-                    ImageWriteTimes times;
-                    write_image(w.image, path, options.compression, &times);
+                    write_job_images(w, path, options.compression);
                     w.write_ms = ms_since(t);
-                    w.encode_ms = times.encode_ms;
                     bytes = std::filesystem::file_size(path);
                 } catch (const std::exception& e) {
                     w.error = e.what();

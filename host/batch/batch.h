@@ -10,8 +10,7 @@
 //                                          "shading.precision": "fast"}}]}
 //
 // An override key is a JSON pointer ("/lights/0/position") or a dotted path
-// ("lights.0.position"); missing objects on the way are created, an array index must
-// exist (or equal the length, to append), and null removes the field. The result is
+// ("lights.0.position"), as host/scene/scene_overrides.h describes. The result is
 // validated as a scene file (parse_scene); paths in it resolve against the base scene's
 // folder. With --jobs-from-stdin, further jobs are read from standard input, one JSON
 // object per line.
@@ -27,10 +26,13 @@
 // OUTDIR/manifest.jsonl (manifest-I-of-N.jsonl for --shard I/N) gets one JSON line per
 // job as it finishes: its index, overrides, output, status, times, whether the G-buffer
 // was reused, the hash of its resolved scene, and with --reference its error against the
-// double-precision reference. Outputs are written to a temporary name and renamed. A
+// double-precision reference. A compare-mode job also writes its per-vertex image and
+// heat map beside its output (compare_outputs, host/render/renderer.h), listed in its row
+// as vertex_output and diff_output. Outputs are written to a temporary name and renamed. A
 // rerun skips the jobs whose manifest row says done with the same hash and whose output
-// is there with the recorded size, reruns the others, and rewrites the manifest so that
-// every job is listed once. A failed job is recorded and the batch goes on. SIGINT or
+// is there with the recorded size (with --reference: and whose row has the reference
+// figures; --reference is not part of the hash), reruns the others, and rewrites the
+// manifest so that every job is listed once. A failed job is recorded and the batch goes on. SIGINT or
 // SIGTERM stops after the job being shaded (a second one kills at once).
 #pragma once
 
@@ -47,6 +49,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/image/image_encode.h"
+#include "host/scene/scene_overrides.h"
 
 namespace clshade {
 
@@ -69,17 +72,6 @@ struct JobFile {
 // are applied). `more_jobs`, when not null, supplies further jobs, one JSON object a line.
 // Throws InputError naming the file (or "stdin line N"), the field and the value.
 JobFile load_job_file(const std::filesystem::path& file, std::istream* more_jobs = nullptr);
-
-// The path an override key names, one token per level: "/a/0/b" (a JSON pointer, with
-// ~0 and ~1 escapes) or "a.0.b" (split at the dots) give {"a", "0", "b"}. Throws
-// InputError for an empty key, an empty level or a malformed escape.
-std::vector<std::string> override_path(const std::string& key);
-
-// Applies overrides (an object of key -> value, in key order, so "lights" comes before
-// "lights.0.position") to a copy of `document`. `where` names them in messages
-// ("jobs.json: jobs[3].set").
-nlohmann::json apply_overrides(const nlohmann::json& document, const nlohmann::json& set,
-                               const std::string& where);
 
 // Parses "I/N" (0 <= I < N) for --shard; throws InputError.
 void parse_shard(const std::string& text, int& index, int& count);

@@ -20,6 +20,13 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A command-line option or its value is wrong: bad input (exit code 2) that main() reports
+// with a pointer to --help.
+class UsageError : public InputError {
+public:
+    using InputError::InputError;
+};
+
 // No usable OpenCL platform or device, or a kernel failed to build. Exit code 3.
 class DeviceError : public std::runtime_error {
 public:
@@ -33,6 +40,13 @@ template <typename... Parts>
     std::ostringstream message;
     (message << ... << parts);
     return InputError(message.str());
+}
+
+// input_error for a command-line option: usage_error("--device: got ", text, ...).
+template <typename... Parts>
+[[nodiscard]] UsageError usage_error(const Parts&... parts)
+{
+    return UsageError(input_error(parts...).what());
 }
 
 [[noreturn]] inline void check_failed(const char* expression, const char* file, int line,

@@ -1,15 +1,14 @@
 #include "host/image/image.h"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <vector>
 
-#include <unistd.h>
 
 #include "host/common/errors.h"
 #include "host/common/file_names.h"
+#include "host/common/output_files.h"
 #include "host/common/parallel_fill.h"
 #include "host/image/image_encode.h"
 #include "host/image/oiio_module.h"
@@ -67,25 +66,6 @@ void check_output_path(const std::filesystem::path& file, const char* option)
     if (!std::filesystem::is_directory(dir, ec))
         throw input_error(option, ": \"", file.string(), "\": the folder \"", dir.string(),
                           "\" does not exist");
-}
-
-std::filesystem::path temporary_path_for(const std::filesystem::path& file)
-{
-    static std::atomic<int> counter{0};
-    std::filesystem::path dir = file.parent_path();
-    std::string name = "." + file.stem().string() + ".tmp-" + std::to_string(getpid()) + "-" +
-                       std::to_string(counter++) + file.extension().string();
-    return dir / name;
-}
-
-void commit_file(const std::filesystem::path& temporary, const std::filesystem::path& file)
-{
-    std::error_code ec;
-    std::filesystem::rename(temporary, file, ec);
-    if (ec) {
-        std::filesystem::remove(temporary, ec);
-        throw input_error(file.string(), ": cannot write the output (rename failed: ", ec.message(), ")");
-    }
 }
 
 void write_image(const Image& image, const std::filesystem::path& file)

@@ -55,11 +55,4 @@ void check_output_path(const std::filesystem::path& file, const char* option);
 // top; grey and RGB expand as OpenGL does (alpha 1). Throws InputError.
 Image read_image_float(const std::filesystem::path& file);
 
-// Renames `temporary` to `file` (same folder); removes `temporary` and throws on failure.
-void commit_file(const std::filesystem::path& temporary, const std::filesystem::path& file);
-
-// A temporary name beside `file` that keeps its extension (OpenImageIO picks the format
-// from it): "dir/.name.tmp-PID-N.ext".
-std::filesystem::path temporary_path_for(const std::filesystem::path& file);
-
 } // namespace clshade

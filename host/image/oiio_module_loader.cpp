@@ -7,6 +7,7 @@
 #include <dlfcn.h>
 
 #include "host/common/errors.h"
+#include "host/common/output_files.h"
 #include "host/image/image.h"
 
 #ifndef CLSHADE_OIIO_MODULE_BUILD_PATH

@@ -36,6 +36,20 @@ const char* cl_error_name(cl_int code)
     }
 }
 
+std::vector<std::string> list_platforms()
+{
+    std::vector<std::string> out;
+    std::vector<cl::Platform> platforms;
+    try {
+        cl::Platform::get(&platforms);
+        for (auto& platform : platforms)
+            out.push_back(platform.getInfo<CL_PLATFORM_NAME>() + ", " + platform.getInfo<CL_PLATFORM_VERSION>());
+    } catch (const cl::Error&) {
+        // no ICD or no platform: what was found so far
+    }
+    return out;
+}
+
 std::vector<DeviceInfo> list_devices()
 {
     std::vector<DeviceInfo> out;
@@ -149,8 +163,14 @@ cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& ker
         if (program) {
             ++binary_hits_;
         } else {
+            if (compile_observer_)
+                compile_observer_(file, -1);
+            const auto compile_start = std::chrono::steady_clock::now();
             program = from_source(file, source, options);
             keep_binary(*program, cache_key);
+            if (compile_observer_)
+                compile_observer_(file, std::chrono::duration<double, std::milli>(
+                                            std::chrono::steady_clock::now() - compile_start).count());
         }
         build_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                                 start).count();

@@ -10,6 +10,7 @@
 #define CL_HPP_TARGET_OPENCL_VERSION 120
 #include <CL/opencl.hpp>
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -30,6 +31,10 @@ struct DeviceInfo {
 // Every OpenCL device of every platform, numbered in order. Empty when there is no
 // platform (no ICD installed).
 std::vector<DeviceInfo> list_devices();
+
+// Each OpenCL platform as "NAME, VERSION" (CL_PLATFORM_NAME, CL_PLATFORM_VERSION), without
+// opening its devices. Empty when there is none.
+std::vector<std::string> list_platforms();
 
 // The device clshade uses when none is asked for: the first GPU, else the first device.
 // `why` receives one line saying so.
@@ -63,6 +68,14 @@ public:
     cl::Kernel kernel(const std::string& file, const std::string& kernel,
                       const std::string& options);
 
+    // Called when a program is built from source (clshade's program cache lacks it): with
+    // ms < 0 before the build, then with the build's milliseconds; `file` is the kernel
+    // file. For a user's feedback (a first compile takes seconds); may be left empty.
+    void set_compile_observer(std::function<void(const std::string& file, double ms)> observer)
+    {
+        compile_observer_ = std::move(observer);
+    }
+
     // Milliseconds spent building programs so far, and how many were built.
     double build_ms() const { return build_ms_; }
     int builds() const { return builds_; }
@@ -90,6 +103,7 @@ private:
     cl::Context context_;
     cl::CommandQueue queue_;
     std::map<std::string, cl::Program> programs_;
+    std::function<void(const std::string&, double)> compile_observer_;
     double build_ms_ = 0;
     int builds_ = 0;
     int compiled_ = 0, cache_hits_ = 0, binary_hits_ = 0;

@@ -62,7 +62,21 @@ GBuffer view_space_copy(const GBuffer& world, const glm::dmat4& view)
     return g;
 }
 
+// Tells the request's observer that `stage` starts.
+void announce(const RenderRequest& request, const char* stage)
+{
+    if (request.on_stage)
+        request.on_stage(stage);
+}
+
 } // namespace
+
+CompareOutputs compare_outputs(const std::filesystem::path& output)
+{
+    const std::filesystem::path folder = output.parent_path();
+    const std::string stem = output.stem().string();
+    return {folder / (stem + ".vertex" + output.extension().string()), folder / (stem + ".diff.png")};
+}
 
 nlohmann::json RenderReport::to_json() const
 {
@@ -229,13 +243,16 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
 
     // Per-vertex shading reads each pixel's triangle and barycentrics (the same rasterizer).
     const ShadingMode mode = scene.shading.mode;
+    announce(request, "textures");
     std::shared_ptr<const SceneTextures> textures = load_scene_textures(scene);
     report.textures_ms = ms_since(start);
+    announce(request, "meshes");
     Geometry geo = geometry(scene);
     report.load_ms = ms_since(start);
     report.meshes_ms = report.load_ms - report.textures_ms;
     report.triangles = geo.mesh.triangle_count();
 
+    announce(request, "rasterization");
     const auto raster_start = Clock::now();
     // The G-buffer of the last render is kept and reused at the same size, and a new one is
     // left unwritten (the rasterizer writes every pixel of every plane): its pages are
@@ -323,6 +340,7 @@ Image Renderer::shade_in_space(const GBuffer& gbuffer, const CoverageIndex* cove
     report.height = gbuffer.height;
     report.device = runtime_.device().name;
     ShadingInputs inputs = make_shading_inputs(scene, view);
+    announce(request, "textures");
     inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
     Image image = shade_gbuffer(gbuffer, coverage, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
@@ -335,6 +353,7 @@ Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* cover
                               const RenderRequest& request, RenderReport& report)
 {
     const double build_before = runtime_.build_ms();
+    announce(request, "shading");
     Image image = request.recycle ? std::move(*request.recycle) : Image{};
     image.format = request.format;
     ShadeStats stats = shader_.shade(gbuffer, inputs, image, coverage);
@@ -344,6 +363,7 @@ Image Renderer::shade_gbuffer(const GBuffer& gbuffer, const CoverageIndex* cover
     report.pixels_invalid = stats.pixels_invalid;
     report.variant = stats.variant;
     if (request.reference) {
+        announce(request, "reference");
         const auto ref_start = Clock::now();
         Image floats;
         floats.format = PixelFormat::Float;

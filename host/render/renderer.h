@@ -6,6 +6,7 @@
 #include "host/opencl/engine_layer.h"
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -91,6 +92,9 @@ struct RenderRequest {
     // An image whose planes the per-pixel output may take over (moved from): a batch hands
     // back the images it has written, so that a frame costs no fresh pages.
     Image* recycle = nullptr;
+    // Called as each stage of the render starts ("textures", "meshes", "rasterization",
+    // "shading", "reference"), for progress shown to a user; may be empty.
+    std::function<void(const char* stage)> on_stage;
 };
 
 // The extra images of compare mode: the Gouraud image (in the request's format) and the
@@ -99,6 +103,13 @@ struct CompareImages {
     Image vertex;
     Image diff;
 };
+
+// Where compare mode writes its extra images beside the output OUT: "<stem>.vertex.<ext>"
+// (the Gouraud image, in OUT's format) and "<stem>.diff.png" (the heat map).
+struct CompareOutputs {
+    std::filesystem::path vertex, diff;
+};
+CompareOutputs compare_outputs(const std::filesystem::path& output);
 
 class Renderer {
 public:

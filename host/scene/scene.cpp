@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -99,6 +100,19 @@ public:
         return checked_vector<N>(*v, field(key), min, max);
     }
 
+    // A colour: 3 finite numbers (RGB, alpha 1) or 4 (RGBA).
+    glm::dvec4 colour(const char* key, const glm::dvec4& fallback)
+    {
+        const json* v = get(key);
+        if (v == nullptr)
+            return fallback;
+        if (v->is_array() && v->size() == 3)
+            return glm::dvec4(checked_vector<3>(*v, field(key), -HUGE_VAL, HUGE_VAL), 1.0);
+        if (!v->is_array() || v->size() != 4)
+            fail(field(key), *v, "a colour: an array of 3 finite numbers (RGB, alpha 1) or 4 (RGBA)");
+        return checked_vector<4>(*v, field(key), -HUGE_VAL, HUGE_VAL);
+    }
+
     template <int N>
     glm::vec<N, double> checked_vector(const json& v, const std::string& where, double min,
                                        double max)
@@ -186,7 +200,7 @@ ImageSettings parse_image(ObjectReader& top)
     ObjectReader r(*v, "image", top.file());
     image.width = r.integer("width", image.width, 1, kMaxImageSide);
     image.height = r.integer("height", image.height, 1, kMaxImageSide);
-    image.background = r.vector<4>("background", image.background);
+    image.background = r.colour("background", image.background);
     r.finish();
     if (static_cast<long long>(image.width) * image.height > kMaxImagePixels)
         throw input_error(top.file().string(), ": image: ", image.width, "x", image.height,
@@ -231,9 +245,9 @@ Light parse_light(const json& v, const std::string& path, const std::filesystem:
         r.fail(r.field("position"), r.get("position") ? *r.get("position") : json(),
                "a non-zero direction for a directional light (w = 0)");
     l.space = r.choice("space", l.space, {{"view", Space::View}, {"world", Space::World}});
-    l.ambient = r.vector<4>("ambient", l.ambient);
-    l.diffuse = r.vector<4>("diffuse", l.diffuse);
-    l.specular = r.vector<4>("specular", l.specular);
+    l.ambient = r.colour("ambient", l.ambient);
+    l.diffuse = r.colour("diffuse", l.diffuse);
+    l.specular = r.colour("specular", l.specular);
     l.attenuation = r.vector<3>("attenuation", l.attenuation, 0.0);
     if (l.attenuation == glm::dvec3(0))
         r.fail(r.field("attenuation"), *r.get("attenuation"),
@@ -379,10 +393,10 @@ Material parse_material(const json& v, const std::string& path, const std::files
         if (r.has("uv"))
             r.fail(r.field("uv"), *r.get("uv"), "no uv in a from_mtl material (MTL materials take the mesh's)");
     }
-    m.ke = r.vector<4>("Ke", m.ke);
-    m.ka = r.vector<4>("Ka", m.ka);
-    m.kd = r.vector<4>("Kd", m.kd);
-    m.ks = r.vector<4>("Ks", m.ks);
+    m.ke = r.colour("Ke", m.ke);
+    m.ka = r.colour("Ka", m.ka);
+    m.kd = r.colour("Kd", m.kd);
+    m.ks = r.colour("Ks", m.ks);
     m.shininess = r.number("shininess", m.shininess, 0.0, 1e6);
     parse_material_mapping(r, m, base_dir); // first: a mapping samples with wrap and filter too
     parse_material_textures(r, m, base_dir);
@@ -470,8 +484,17 @@ ShadingSettings parse_shading(ObjectReader& top)
 
 } // namespace
 
+const nlohmann::json& default_lights_document()
+{
+    static const json lights = [] {
+        const double d = 1 / std::sqrt(3.0);
+        return json::array({{{"position", {d, d, d, 0}}, {"ambient", {0.1, 0.1, 0.1, 0}}}});
+    }();
+    return lights;
+}
+
 Scene parse_scene(const json& document, const std::filesystem::path& file,
-                  const std::filesystem::path& base_dir)
+                  const std::filesystem::path& base_dir, SceneUse use)
 {
     Scene scene;
     scene.file = file;
@@ -479,17 +502,13 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
     scene.image = parse_image(top);
     if (const json* c = top.get("camera"))
         scene.camera = parse_camera(*c, scene.file);
-    if (top.has("lights")) {
-        for_each_element(top, "lights", [&](const json& v, const std::string& path) {
-            scene.lights.push_back(parse_light(v, path, scene.file));
-        });
-    } else {
-        // One white directional light from above right, behind the viewer.
-        Light headlight;
-        headlight.position = glm::dvec4(glm::normalize(glm::dvec3(1, 1, 1)), 0);
-        headlight.ambient = glm::dvec4(0.1, 0.1, 0.1, 0);
-        scene.lights.push_back(headlight);
-    }
+    const auto add_light = [&](const json& v, const std::string& path) {
+        scene.lights.push_back(parse_light(v, path, scene.file));
+    };
+    if (top.has("lights"))
+        for_each_element(top, "lights", add_light);
+    else
+        add_light(default_lights_document()[0], "lights[0] (the default light)");
     for_each_element(top, "materials", [&](const json& v, const std::string& path) {
         scene.materials.push_back(parse_material(v, path, scene.file, base_dir));
         for (size_t i = 0; i + 1 < scene.materials.size(); ++i)
@@ -500,7 +519,7 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
     });
     if (scene.materials.empty())
         scene.materials.push_back(Material{});
-    if (!top.has("objects"))
+    if (!top.has("objects") && use == SceneUse::Render)
         throw input_error(scene.file.string(), ": objects: missing, expected an array of objects "
                                                "such as [{\"mesh\": \"sphere.obj\"}]");
     for_each_element(top, "objects", [&](const json& v, const std::string& path) {
@@ -511,7 +530,7 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
         if (mat == v.end() || required)
             bind_face_materials(scene, scene.objects.size() - 1, path + ".material", required);
     });
-    if (scene.objects.empty())
+    if (scene.objects.empty() && use == SceneUse::Render)
         throw input_error(scene.file.string(), ": objects: empty, expected at least one object");
     scene.shading = parse_shading(top);
     scene.light_cutoff = top.number("light_cutoff", 0.0, 0.0, HUGE_VAL);
@@ -613,10 +632,65 @@ const char* mapping_name(SurfaceMapping mapping)
     return "none";
 }
 
+// Refuses a key given twice in one object of well-formed JSON text (JSON parsers keep the
+// last silently), naming the object, the key and both lines.
+void check_duplicate_keys(const std::string& text, const std::string& where)
+{
+    struct Frame {
+        bool object;
+        bool expect_key = true;
+        long index = 0;
+        std::string key;
+        std::map<std::string, int> lines; // key -> line
+    };
+    std::vector<Frame> frames;
+    const auto path = [&frames]() {
+        std::string p;
+        for (size_t i = 0; i + 1 < frames.size(); ++i)
+            p += frames[i].object ? (p.empty() ? "" : ".") + frames[i].key : "[" + std::to_string(frames[i].index) + "]";
+        return p;
+    };
+    int line = 1;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (c == '\n') {
+            ++line;
+        } else if (c == '{' || c == '[') {
+            frames.emplace_back();
+            frames.back().object = c == '{';
+        } else if (c == '}' || c == ']') {
+            frames.pop_back();
+        } else if (c == ',' && !frames.empty()) {
+            frames.back().expect_key = frames.back().object;
+            ++frames.back().index;
+        } else if (c == '"') {
+            const size_t start = i;
+            for (++i; text[i] != '"'; ++i)
+                i += text[i] == '\\' ? 1 : 0;
+            if (frames.empty() || !frames.back().object || !frames.back().expect_key)
+                continue;
+            std::string key = text.substr(start + 1, i - start - 1);
+            if (key.find('\\') != std::string::npos)
+                key = json::parse(text.substr(start, i - start + 1)).get<std::string>();
+            Frame& f = frames.back();
+            f.expect_key = false;
+            f.key = key;
+            if (const auto [it, added] = f.lines.emplace(key, line); !added) {
+                const std::string object = path();
+                throw input_error(where, ": ", object.empty() ? "(top level)" : object, ": key \"", key,
+                                  "\" given twice (lines ", it->second, " and ", line,
+                                  "), expected each key once");
+            }
+        }
+    }
+}
+
 nlohmann::json parse_json_text(const std::string& text, const std::string& where)
 {
     try {
-        return json::parse(text);
+        json document = json::parse(text);
+        check_duplicate_keys(text, where);
+        return document;
     } catch (const json::parse_error& e) {
         throw input_error(where, ": malformed JSON at byte ", e.byte, ": ", e.what());
     } catch (const json::exception& e) {
@@ -630,7 +704,7 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& where
     }
 }
 
-Scene load_scene(const std::filesystem::path& file)
+json read_scene_document(const std::filesystem::path& file)
 {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec))
@@ -640,7 +714,12 @@ Scene load_scene(const std::filesystem::path& file)
     if (!in)
         throw input_error(file.string(), ": cannot open scene file (not readable)");
     const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-    return parse_scene(parse_json_text(text, file.string()), file, file.parent_path());
+    return parse_json_text(text, file.string());
+}
+
+Scene load_scene(const std::filesystem::path& file, SceneUse use)
+{
+    return parse_scene(read_scene_document(file), file, file.parent_path(), use);
 }
 
 Camera frame_bounding_sphere(const glm::dvec3& centre, double radius, double aspect)

@@ -155,13 +155,25 @@ const char* mapping_name(SurfaceMapping mapping);
 // InputError naming `where` (a file name, or a file and line) and the field.
 nlohmann::json parse_json_text(const std::string& text, const std::string& where);
 
+// What a scene is read for: a render needs objects; `shade` (a G-buffer shaded with the
+// scene's lights and materials) does not.
+enum class SceneUse { Render, Shade };
+
+// Reads a scene file's JSON document (not yet validated). Throws InputError for a missing
+// or unreadable file, malformed JSON and keys given twice.
+nlohmann::json read_scene_document(const std::filesystem::path& file);
+
 // Reads and validates a scene file. Relative mesh paths resolve against its folder.
-Scene load_scene(const std::filesystem::path& file);
+Scene load_scene(const std::filesystem::path& file, SceneUse use = SceneUse::Render);
 
 // Validates a parsed scene document; `file` names it in messages, `base_dir` resolves
 // relative paths.
 Scene parse_scene(const nlohmann::json& document, const std::filesystem::path& file,
-                  const std::filesystem::path& base_dir);
+                  const std::filesystem::path& base_dir, SceneUse use = SceneUse::Render);
+
+// The lights of a scene that gives none, as its "lights" field would give them: one white
+// directional light from above right, behind the viewer.
+const nlohmann::json& default_lights_document();
 
 // The camera that frames a bounding sphere: looks at its centre down -Z from far enough
 // that the sphere fits the vertical and horizontal fields of view of `aspect`.

@@ -1,0 +1,480 @@
+#include "host/cli/commands.h"
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <future>
+#include <iostream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "host/batch/batch.h"
+#include "host/batch/batch_shard.h"
+#include "host/batch/batch_status.h"
+#include "host/cli/feedback.h"
+#include "host/cli/version.h"
+#include "host/common/errors.h"
+#include "host/common/output_files.h"
+#include "host/common/process_clock.h"
+#include "host/image/image.h"
+#include "host/image/image_encode.h"
+#include "host/mesh/mesh.h"
+#include "host/opencl/driver_cache.h"
+#include "host/render/memory_budget.h"
+#include "host/render/renderer.h"
+#include "host/scene/scene_overrides.h"
+
+namespace clshade {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// The process's wall time so far, from its start (before main) in ms.
+double process_ms() { return process_clock().before_main_ms + ms_since(process_clock().main); }
+
+// Runs `parse`, an option's parser outside the command line (a size, a file name), so that
+// its InputError is reported as a usage error.
+template <typename Parse>
+void as_usage(Parse parse)
+{
+    try {
+        parse();
+    } catch (const UsageError&) {
+        throw;
+    } catch (const InputError& e) {
+        throw UsageError(e.what());
+    }
+}
+
+// The scene file with the command line's --set overrides applied.
+Scene load_scene_with(const std::string& file, const std::vector<std::string>& assignments, SceneUse use)
+{
+    if (assignments.empty())
+        return load_scene(file, use);
+    nlohmann::json set = nlohmann::json::object();
+    for (const std::string& a : assignments)
+        as_usage([&] { add_override(set, a, "--set"); });
+    const nlohmann::json document = apply_overrides(read_scene_document(file), set, file + ": --set");
+    return parse_scene(document, file + " (with --set)", fs::path(file).parent_path(), use);
+}
+
+void apply_mode(Scene& scene, const std::string& mode)
+{
+    if (mode == "pixel")
+        scene.shading.mode = ShadingMode::Pixel;
+    else if (mode == "vertex")
+        scene.shading.mode = ShadingMode::Vertex;
+    else if (mode == "compare")
+        scene.shading.mode = ShadingMode::Compare;
+    else if (!mode.empty())
+        throw usage_error("--mode: got \"", mode, "\", expected pixel, vertex or compare");
+}
+
+void apply_precision(Scene& scene, const std::string& precision)
+{
+    if (precision.empty())
+        return;
+    if (precision == "precise")
+        scene.shading.precision = Precision::Precise;
+    else if (precision == "fast")
+        scene.shading.precision = Precision::Fast;
+    else if (precision == "double")
+        scene.shading.precision = Precision::Double;
+    else
+        throw usage_error("--precision: got \"", precision, "\", expected precise, fast or double");
+}
+
+size_t parse_memory(const std::string& text)
+{
+    char* end = nullptr;
+    double value = std::strtod(text.c_str(), &end);
+    std::string unit = end ? end : "";
+    double scale = unit == "" || unit == "B" ? 1
+                   : unit == "K"            ? 1024.0
+                   : unit == "M"            ? 1024.0 * 1024
+                   : unit == "G"            ? 1024.0 * 1024 * 1024
+                                            : -1;
+    if (!(value > 0) || scale < 0 || !std::isfinite(value * scale))
+        throw usage_error("--max-memory: got \"", text, "\", expected a size such as 512M or 4G");
+    return static_cast<size_t>(value * scale);
+}
+
+// A number as --stats writes it (JSON's shortest round-trip form; null when not finite).
+std::string json_number(double v) { return std::isfinite(v) ? nlohmann::json(v).dump() : "null"; }
+
+// --stats: a file among the run's outputs, or "-": standard output once the outputs are
+// written (the summary lines then go to standard error, so the JSON is alone).
+class StatsOutput {
+public:
+    StatsOutput(OutputFiles& outputs, const std::string& stats)
+        : wanted_(!stats.empty()), to_stdout_(stats == "-"),
+          temporary_(!wanted_ || to_stdout_ ? fs::path() : outputs.add(stats, "--stats"))
+    {
+    }
+    bool wanted() const { return wanted_; }
+    // Where the summary lines go.
+    FILE* summary() const { return to_stdout_ ? stderr : stdout; }
+    // Writes the JSON to the temporary file (committed with the other outputs).
+    void write(const nlohmann::json& j)
+    {
+        text_ = j.dump(2) + "\n";
+        if (to_stdout_)
+            return;
+        std::ofstream out(temporary_, std::ios::binary);
+        out << text_;
+        if (!out.flush())
+            throw input_error(temporary_.string(), ": cannot write the statistics file");
+    }
+    // After the outputs are committed: the JSON on standard output, for "-".
+    void print() const
+    {
+        if (to_stdout_) {
+            std::fputs(text_.c_str(), stdout);
+            std::fflush(stdout);
+        }
+    }
+
+private:
+    bool wanted_;
+    bool to_stdout_;
+    fs::path temporary_;
+    std::string text_;
+};
+
+void print_compare(const RenderReport& r, FILE* out)
+{
+    if (r.vertex)
+        std::fprintf(out,
+                     "clshade: vertex path: %zu vertices, vertex kernel %.2f ms, interpolation %.2f ms "
+                     "(%s), shade %.2f ms\n",
+                     r.vertex->vertices, r.vertex->vertex_kernel_ms, r.vertex->interpolate_ms,
+                     r.vertex->interpolator == Interpolator::Host ? "host" : "kernel", r.vertex->shade_ms);
+    if (r.compare) {
+        const ImageDiff& d = r.compare->diff;
+        std::fprintf(out,
+                     "clshade: per-pixel vs per-vertex: rmse %s, max_abs %s, psnr %s dB, > 1/255 on %s, "
+                     "> 8/255 on %s of the covered pixels\n",
+                     json_number(d.rmse).c_str(), json_number(d.max_abs).c_str(), json_number(d.psnr_db).c_str(),
+                     json_number(d.frac_over_1_255).c_str(), json_number(d.frac_over_8_255).c_str());
+    }
+}
+
+void print_summary(const RenderReport& r, double total_ms, FILE* out)
+{
+    std::fprintf(out,
+                 "clshade: %dx%d, %zu triangles, %zu pixels shaded on %s: raster %.2f ms, shade %.2f ms "
+                 "(kernel %.2f ms), total %.2f ms, kernel build %.1f ms (%s)\n",
+                 r.width, r.height, r.triangles, r.pixels_covered, r.device.c_str(), r.raster_ms, r.shade_ms,
+                 r.kernel_ms, total_ms, r.kernel_build_ms, kernel_cache_words(r.kernel_cache));
+    if (r.pixels_invalid > 0)
+        std::fprintf(out,
+                     "clshade: %zu covered pixels had non-finite inputs and were written as the "
+                     "background\n",
+                     r.pixels_invalid);
+    if (r.reference) {
+        const ErrorReport& e = *r.reference;
+        std::fprintf(out,
+                     "clshade: error against the double reference: max_abs %s, rmse %s, psnr %s dB, "
+                     "max_rel %s\n",
+                     json_number(e.max_abs).c_str(), json_number(e.rmse).c_str(), json_number(e.psnr_db).c_str(),
+                     json_number(e.max_rel).c_str());
+        // Where and why: the worst pixel with its G-buffer inputs.
+        if (e.worst_x >= 0) {
+            static const char* const channels[] = {"r", "g", "b", "a"};
+            const auto vec3 = [](const float* v) { return nlohmann::json({v[0], v[1], v[2]}).dump(); };
+            std::fprintf(out,
+                         "clshade: worst pixel (%d, %d) channel %s: kernel %s, reference %s, P %s, N %s, "
+                         "material %u\n",
+                         e.worst_x, e.worst_y, channels[e.worst_channel], json_number(e.worst_kernel).c_str(),
+                         json_number(e.worst_reference).c_str(), vec3(e.worst_p).c_str(), vec3(e.worst_n).c_str(),
+                         e.worst_material);
+        }
+    }
+}
+
+// The time each stage of a run took, in ms, for --stats "stages" (README, --stats).
+nlohmann::json stages_json(double scene_ms, double setup_ms, const RenderReport& r, const ImageWriteTimes& w)
+{
+    return {{"start_to_main", process_clock().before_main_ms},
+            {"scene", scene_ms},
+            {"opencl_setup", setup_ms},
+            {"textures", r.textures_ms},
+            {"meshes", r.meshes_ms},
+            {"rasterization", r.raster_ms},
+            {"kernel_program", r.kernel_build_ms},
+            {"shading", r.shade_ms},
+            {"encoding", w.encode_ms},
+            {"writing", w.write_ms}};
+}
+
+// The run's statistics: the render's, its stages, and total_ms, the process's wall time
+// from its start until its images were written (render_ms: the render call alone).
+nlohmann::json stats_json(const RenderReport& report, const nlohmann::json& stages, Compression compression,
+                          double total_ms)
+{
+    nlohmann::json j = report.to_json();
+    j["render_ms"] = report.total_ms;
+    j["total_ms"] = total_ms;
+    j["stages"] = stages;
+    j["compression"] = compression_name(compression);
+    return j;
+}
+
+// Writes each image to its temporary file (OutputFiles::add), adding up the times.
+void write_images(const std::vector<std::pair<const Image*, fs::path>>& images, Compression compression,
+                  ImageWriteTimes& times)
+{
+    for (const auto& [image, file] : images) {
+        ImageWriteTimes t;
+        write_image(*image, file, compression, &t);
+        times.encode_ms += t.encode_ms;
+        times.write_ms += t.write_ms;
+    }
+}
+
+// Connects a render's stages and kernel compiles to what the user sees.
+void observe(Renderer& renderer, RenderRequest& request, Feedback& feedback)
+{
+    if (!feedback.on())
+        return;
+    request.on_stage = [&feedback](const char* stage) { feedback.stage(stage); };
+    renderer.runtime().set_compile_observer(
+        [&feedback](const std::string& file, double ms) { feedback.compile(file, ms); });
+}
+
+} // namespace
+
+int parse_device(const std::string& text, const char* option)
+{
+    if (text.empty())
+        return -1;
+    int device = -1;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), device);
+    if (ec != std::errc() || end != text.data() + text.size() || device < 0)
+        throw usage_error(option, ": got \"", text, "\", expected a device number (0, 1, ...: see `clshade info`)");
+    return device;
+}
+
+std::string version_text()
+{
+    std::string text = std::string("clshade ") + kVersion + " (" + kGitDescription + ")\n";
+    const std::vector<std::string> platforms = list_platforms();
+    if (platforms.empty())
+        text += "OpenCL: no platform found\n";
+    for (const std::string& p : platforms)
+        text += "OpenCL platform: " + p + "\n";
+    return text;
+}
+
+int run_render(const RenderCommand& c)
+{
+    const CommonOptions& o = c.common;
+    Compression compression{};
+    int width = 0, height = 0;
+    as_usage([&] {
+        compression = parse_compression(o.compression, "--compression");
+        if (!c.size.empty())
+            parse_size(c.size, width, height);
+        check_output_path(o.output, "-o");
+        if (!c.gbuffer_out.empty()) {
+            check_output_path(c.gbuffer_out, "--gbuffer-out");
+            if (fs::path(c.gbuffer_out).extension() != ".exr")
+                throw usage_error("--gbuffer-out: got \"", c.gbuffer_out, "\", expected a .exr file");
+        }
+    });
+    RenderRequest request;
+    request.reference = o.reference;
+    request.format = output_format(o.output);
+    request.max_memory = parse_memory(o.max_memory);
+    const int device = parse_device(o.device, "--device");
+    auto t = Clock::now();
+    Scene scene = load_scene_with(c.scene, o.set, SceneUse::Render);
+    const double scene_ms = ms_since(t);
+    if (!c.size.empty())
+        scene.image.width = width, scene.image.height = height;
+    apply_precision(scene, o.precision);
+    apply_mode(scene, o.mode);
+    check_memory({scene.image.width, scene.image.height, scene.shading.mode != ShadingMode::Pixel, request.format,
+                  !c.gbuffer_out.empty(), request.reference,
+                  scene_uses_mapping(scene) && scene.shading.mode != ShadingMode::Vertex},
+                 request.max_memory, c.size.empty() ? c.scene + ": image" : "--size " + c.size);
+
+    // Every output is claimed before any work, and all are renamed into place at the end.
+    OutputFiles outputs;
+    const bool comparing = scene.shading.mode == ShadingMode::Compare;
+    const fs::path image_file = outputs.add(o.output, "-o");
+    fs::path vertex_file, diff_file;
+    if (comparing) {
+        const CompareOutputs extra = compare_outputs(o.output);
+        vertex_file = outputs.add(extra.vertex, "-o (compare mode's per-vertex image)");
+        diff_file = outputs.add(extra.diff, "-o (compare mode's difference image)");
+    }
+    if (!c.gbuffer_out.empty())
+        request.gbuffer_out = outputs.add(c.gbuffer_out, "--gbuffer-out");
+    StatsOutput stats(outputs, o.stats);
+
+    // The meshes load on a thread of their own while the OpenCL device opens (PoCL's
+    // loading of LLVM is most of that). A device error is reported as before; a mesh that
+    // fails to load here is left to render(), which loads it again and reports its error
+    // in the order of before (textures first).
+    std::future<std::pair<std::map<fs::path, Mesh>, double>> meshes =
+        std::async(std::launch::async, [&scene, max = request.max_memory] {
+            const auto start = Clock::now();
+            std::map<fs::path, Mesh> loaded;
+            for (const Object& object : scene.objects)
+                if (!loaded.count(object.mesh))
+                    loaded.emplace(object.mesh, load_mesh(object.mesh, max));
+            return std::make_pair(std::move(loaded), ms_since(start));
+        });
+    t = Clock::now();
+    Renderer renderer(device); // on a throw, the future's destructor waits for the loads
+    const double setup_ms = ms_since(t);
+    renderer.set_max_memory(request.max_memory);
+    double mesh_ms = 0;
+    try {
+        auto [loaded, ms] = meshes.get();
+        for (auto& [file, mesh] : loaded)
+            renderer.adopt_mesh(file, std::move(mesh));
+        mesh_ms = ms;
+    } catch (...) {
+    }
+    RenderReport report;
+    CompareImages compare;
+    ImageWriteTimes written;
+    {
+        Feedback feedback(Feedback::mode_for(o.verbose));
+        observe(renderer, request, feedback);
+        Image image = renderer.render(scene, request, report, comparing ? &compare : nullptr);
+        report.meshes_ms += mesh_ms; // loading (beside opencl_setup) and placing
+        feedback.stage("encoding");
+        if (comparing)
+            write_images({{&image, image_file}, {&compare.vertex, vertex_file}, {&compare.diff, diff_file}},
+                         compression, written);
+        else
+            write_images({{&image, image_file}}, compression, written);
+        renderer.runtime().set_compile_observer({});
+    }
+    const double total_ms = process_ms();
+    if (stats.wanted())
+        stats.write(stats_json(report, stages_json(scene_ms, setup_ms, report, written), compression, total_ms));
+    outputs.commit();
+    stats.print();
+    print_summary(report, total_ms, stats.summary());
+    print_compare(report, stats.summary());
+    return 0;
+}
+
+int run_shade(const ShadeCommand& c)
+{
+    const CommonOptions& o = c.common;
+    Compression compression{};
+    as_usage([&] {
+        compression = parse_compression(o.compression, "--compression");
+        check_output_path(o.output, "-o");
+    });
+    auto t = Clock::now();
+    Scene scene = load_scene_with(c.scene, o.set, SceneUse::Shade);
+    const double scene_ms = ms_since(t);
+    apply_precision(scene, o.precision);
+    RenderRequest request;
+    request.reference = o.reference;
+    request.format = output_format(o.output);
+    request.max_memory = parse_memory(o.max_memory);
+    const int device = parse_device(o.device, "--device");
+    t = Clock::now();
+    GBuffer gbuffer = read_gbuffer_exr(c.gbuffer, request.max_memory);
+    const double gbuffer_ms = ms_since(t);
+    scene.image.width = gbuffer.width;
+    scene.image.height = gbuffer.height;
+    check_memory({gbuffer.width, gbuffer.height, false, request.format, false, request.reference}, request.max_memory,
+                 c.gbuffer);
+    for (int y = 0; y < gbuffer.height; ++y)
+        for (int x = 0; x < gbuffer.width; ++x) {
+            const uint32_t m = gbuffer.material[gbuffer.index(x, y)];
+            if (m != kNoMaterial && m >= scene.materials.size())
+                throw input_error(c.gbuffer, ": pixel (", x, ", ", y, "): material ", m,
+                                  ", expected an index below the ", scene.materials.size(), " materials of ",
+                                  c.scene);
+        }
+    OutputFiles outputs;
+    const fs::path image_file = outputs.add(o.output, "-o");
+    StatsOutput stats(outputs, o.stats);
+    t = Clock::now();
+    Renderer renderer(device);
+    const double setup_ms = ms_since(t);
+    RenderReport report;
+    ImageWriteTimes written;
+    {
+        Feedback feedback(Feedback::mode_for(o.verbose));
+        observe(renderer, request, feedback);
+        Image image = renderer.shade(gbuffer, scene, request, report);
+        feedback.stage("encoding");
+        write_images({{&image, image_file}}, compression, written);
+        renderer.runtime().set_compile_observer({});
+    }
+    const double total_ms = process_ms();
+    if (stats.wanted()) {
+        nlohmann::json stages = stages_json(scene_ms, setup_ms, report, written);
+        stages["gbuffer_file"] = gbuffer_ms;
+        stats.write(stats_json(report, stages, compression, total_ms));
+    }
+    outputs.commit();
+    stats.print();
+    print_summary(report, total_ms, stats.summary());
+    return 0;
+}
+
+int run_info()
+{
+    std::vector<DeviceInfo> devices = list_devices();
+    if (devices.empty()) {
+        std::printf("No OpenCL platform found. Install one, e.g. `apt-get install pocl-opencl-icd`.\n");
+        return 3;
+    }
+    std::string why;
+    int chosen = default_device(devices, &why);
+    for (const auto& d : devices)
+        std::printf("%s[%d] %s | %s | %s | %s | fp64: %s\n", d.index == chosen ? "* " : "  ", d.index,
+                    d.platform.c_str(), d.name.c_str(), d.type.c_str(), d.version.c_str(), d.fp64 ? "yes" : "no");
+    std::printf("clshade uses device %d by default (%s); choose another with --device N.\n", chosen, why.c_str());
+    return 0;
+}
+
+int run_batch_command(const BatchCommand& c)
+{
+    if (c.status) {
+        const JobFile jobs = load_job_file(c.jobs, c.jobs_from_stdin ? &std::cin : nullptr);
+        const BatchStatus status = batch_status(jobs, c.out_dir);
+        std::fputs(format_batch_status(status, jobs).c_str(), stdout);
+        return status.complete() ? 0 : 4;
+    }
+    BatchOptions options;
+    options.jobs_file = c.jobs;
+    options.out_dir = c.out_dir;
+    if (c.progress != "auto" && c.progress != "bar" && c.progress != "log")
+        throw usage_error("--progress: got \"", c.progress, "\", expected auto, bar or log");
+    if (!c.shard.empty())
+        as_usage([&] { parse_shard_option(c.shard, options.shard_index, options.shard_count); });
+    options.jobs_from_stdin = c.jobs_from_stdin;
+    options.reference = c.reference;
+    options.device = parse_device(c.device, "--device");
+    options.max_memory = parse_memory(c.max_memory);
+    options.progress = c.progress == "bar" ? 1 : c.progress == "log" ? 0 : -1;
+    as_usage([&] { options.compression = parse_compression(c.compression, "--compression"); });
+    const BatchSummary s = run_batch(options);
+    std::printf("clshade batch: %zu jobs: %zu done, %zu already done, %zu failed%s; %zu G-buffers "
+                "rasterized; %.2f s (%.2f renders/s); manifest %s\n",
+                s.jobs, s.done, s.skipped, s.failed, s.interrupted ? ", stopped early (rerun to resume)" : "",
+                s.rasterized, s.seconds, s.seconds > 0 ? s.done / s.seconds : 0.0, s.manifest.string().c_str());
+    if (s.interrupted)
+        return 130;
+    return s.failed > 0 ? 2 : 0;
+}
+
+} // namespace clshade
