@@ -64,8 +64,11 @@ target_link_libraries(clshade_model
   PRIVATE OpenEXR::OpenEXR PkgConfig::libdeflate PkgConfig::libisal ${CMAKE_DL_LIBS} clshade_warnings)
 
 # The OpenImageIO module, built next to the clshade executable, where the loader looks
-# first; the loader also knows this build path, for the tests and benchmarks in other
-# folders.
+# first; then where `cmake --install` puts it, CLSHADE_INSTALL_MODULE_DIR of the prefix,
+# which the loader finds relative to the executable (bin/../lib/clshade: the installed
+# tree can move); then this build path, for the tests and benchmarks in other folders of
+# the build (host/image/oiio_module_loader.cpp).
+set(CLSHADE_INSTALL_MODULE_DIR "lib/clshade")
 add_library(clshade_oiio MODULE image/oiio_module.cpp gbuffer/exr_header.cpp gbuffer/gbuffer.cpp)
 target_include_directories(clshade_oiio PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(clshade_oiio PRIVATE OpenImageIO::OpenImageIO glm::glm clshade_warnings)
@@ -74,7 +77,7 @@ set_target_properties(clshade_oiio PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET
                                               VISIBILITY_INLINES_HIDDEN ON
                                               LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_source_files_properties(image/oiio_module_loader.cpp PROPERTIES COMPILE_DEFINITIONS
-  "CLSHADE_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:clshade_oiio>\"")
+  "CLSHADE_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:clshade_oiio>\";CLSHADE_BUILD_DIR=\"${PROJECT_BINARY_DIR}\";CLSHADE_OIIO_MODULE_INSTALL_DIR=\"../${CLSHADE_INSTALL_MODULE_DIR}\"")
 add_dependencies(clshade_model clshade_oiio)
 
 add_library(clshade_engine STATIC
@@ -110,3 +113,8 @@ target_link_libraries(clshade_testing_images
 
 add_executable(clshade cli/main.cpp)
 target_link_libraries(clshade PRIVATE clshade_engine CLI11::CLI11 clshade_warnings)
+
+# `cmake --install build --prefix PREFIX`: PREFIX/bin/clshade and the module it loads,
+# PREFIX/lib/clshade/libclshade_oiio.so (the kernels are inside the executable).
+install(TARGETS clshade RUNTIME DESTINATION bin)
+install(TARGETS clshade_oiio LIBRARY DESTINATION ${CLSHADE_INSTALL_MODULE_DIR})

@@ -12,14 +12,34 @@
 #ifndef CLSHADE_OIIO_MODULE_BUILD_PATH
 #define CLSHADE_OIIO_MODULE_BUILD_PATH ""
 #endif
+#ifndef CLSHADE_BUILD_DIR
+#define CLSHADE_BUILD_DIR ""
+#endif
+#ifndef CLSHADE_OIIO_MODULE_INSTALL_DIR
+#define CLSHADE_OIIO_MODULE_INSTALL_DIR "../lib/clshade"
+#endif
 
 namespace clshade {
 namespace {
 
 constexpr const char* kModuleName = "libclshade_oiio.so";
 
+// Whether the file `file` (a resolved path) lies inside the folder `dir`.
+bool inside(const std::filesystem::path& file, const std::filesystem::path& dir)
+{
+    std::error_code ec;
+    const std::filesystem::path real_dir = std::filesystem::weakly_canonical(dir, ec);
+    if (ec)
+        return false;
+    const std::filesystem::path rel = file.lexically_relative(real_dir);
+    return !rel.empty() && *rel.begin() != "..";
+}
+
 // The candidates in order: $CLSHADE_OIIO_MODULE alone when set, else beside the
-// executable, then the build folder.
+// executable, then where `cmake --install` puts it relative to the executable
+// (PREFIX/bin/clshade loads PREFIX/lib/clshade/libclshade_oiio.so), then, only for an
+// executable inside the build folder (the tests, benchmarks, tools), the build's module:
+// an installed or copied clshade never depends on the build folder it came from.
 std::vector<std::string> candidates()
 {
     std::vector<std::string> out;
@@ -27,9 +47,11 @@ std::vector<std::string> candidates()
         return {env};
     std::error_code ec;
     const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (!ec)
-        out.push_back((exe.parent_path() / kModuleName).string());
-    if (*CLSHADE_OIIO_MODULE_BUILD_PATH)
+    if (ec)
+        return out;
+    out.push_back((exe.parent_path() / kModuleName).string());
+    out.push_back((exe.parent_path() / CLSHADE_OIIO_MODULE_INSTALL_DIR / kModuleName).lexically_normal().string());
+    if (*CLSHADE_OIIO_MODULE_BUILD_PATH && *CLSHADE_BUILD_DIR && inside(exe, CLSHADE_BUILD_DIR))
         out.emplace_back(CLSHADE_OIIO_MODULE_BUILD_PATH);
     return out;
 }
