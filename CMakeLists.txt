@@ -34,7 +34,7 @@ find_package(CLI11 REQUIRED)
 # default batch; -DCMAKE_UNITY_BUILD_BATCH_SIZE sets another): the headers
 # and templates they share (JSON, OpenCL's C++ bindings, GoogleTest, OpenMesh) are parsed,
 # instantiated and optimised once per eight files. In a fresh release build on 2 cores the
-# compiler's time went from 822 s to 577 s (README, "How long"). The files of a target
+# compiler's time went from 822 s to 577 s (docs/ci-timings.md). The files of a target
 # share one namespace: a file's local names are unique in its target. Files with hot loops
 # are left out (host/CMakeLists.txt). -DCMAKE_UNITY_BUILD=OFF compiles file by file.
 if(NOT DEFINED CMAKE_UNITY_BUILD)

@@ -15,7 +15,7 @@ cd "$(dirname "$0")"
 # Debian 12 packages clshade builds and tests with.
 packages=(
   # Ninja: CMake's Unix Makefiles make each target wait for the ones it links; on 2 cores
-  # the sanitizer build took 297 s with Ninja against 487 s (README, "How long").
+  # the sanitizer build took 297 s with Ninja against 487 s (docs/ci-timings.md).
   cmake ninja-build g++ pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libglm-dev libopenmesh-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev

@@ -1,5 +1,5 @@
 #!/bin/sh
-# README's surface-mapping picture: one brick wall at a grazing angle, four ways, as one PNG
+# docs/surface-mapping.md's picture: one brick wall at a grazing angle, four ways, as one PNG
 # (2 x 2, 480 x 360 each): textured (base map only) and normal-mapped on top, parallax and
 # relief (both with the normal map) below.
 #

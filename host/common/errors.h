@@ -1,4 +1,4 @@
-// Two tiers of failure (see README, "Errors").
+// Two tiers of failure (see README, "Command line": exit codes).
 //
 // A bug in clshade is a broken contract: CLS_CHECK prints the failed condition with its
 // values and aborts. Bad input or a missing device is the user's to fix: it is thrown as

@@ -7,7 +7,7 @@
 //   fast  (default) igzip: PNG at level 1, a 1080p render in about 14 ms on one core;
 //         EXR at level 0, a 1080p float render in about 70 ms of CPU spread over the
 //         cores, 6.9 MB where an uncompressed one is 33 MB (host/image/zlib_stream.h).
-//   small libdeflate level 12: several times slower, smaller files; see the README.
+//   small libdeflate level 12: several times slower, smaller files; see docs/encoders.md.
 #pragma once
 
 #include <cstdint>

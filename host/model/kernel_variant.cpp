@@ -133,7 +133,7 @@ std::string build_options(const KernelVariant& v)
     // contraction (-cl-mad-enable). Not -cl-unsafe-math-optimizations: its reassociation
     // folds the round-to-integer step of the kernels' exp2 ((t + 1.5 2^23) - 1.5 2^23) into
     // t, and not -cl-fast-relaxed-math: its finite-math-only drops the Inf handling, so
-    // saturated terms come out Inf or NaN (README, "Accuracy", for the measurements).
+    // saturated terms come out Inf or NaN (docs/accuracy.md, for the measurements).
     flag(v.fast, " -DCLS_FAST -cl-mad-enable");
     flag(v.power_naive, " -DCLS_POWER_NAIVE");
     flag(v.saturate, " -DCLS_SATURATE");

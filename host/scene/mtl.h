@@ -1,5 +1,5 @@
 // Wavefront MTL material libraries and the per-face materials of an OBJ that names them
-// (mtllib, usemtl). README, "OBJ and MTL materials", has the table of MTL statements and
+// (mtllib, usemtl). docs/mtl.md has the table of MTL statements and
 // what each becomes in a Material (host/scene/scene.h).
 #pragma once
 

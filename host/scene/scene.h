@@ -52,7 +52,7 @@ enum class CombineMode { Multiply, Add };
 // Where texture coordinates come from: the mesh file, or generated on the host from the
 // object-space position (see host/texture/texture.h, generate_uvs).
 enum class UvMapping { Mesh, Spherical, Planar };
-// Surface mapping (kernels/surface_mapping.md, README "Surface mapping"): which technique
+// Surface mapping (kernels/surface_mapping.md, docs/surface-mapping.md): which technique
 // perturbs the normal or shifts the texture coordinates of a pixel.
 enum class SurfaceMapping { None, Normal, Bump, Parallax, Occlusion, Relief };
 

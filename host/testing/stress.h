@@ -7,7 +7,7 @@
 // at 1e20 and 1e-20, normals of length 0, 1e-30 and 1e30, attenuation coefficients from
 // 1e-10 to 1e10, denormals, colours of 0 and 1e30, non-finite inputs, and random
 // well-conditioned pixels. Every case carries the bound the precise kernel must meet on
-// it (README, "Accuracy"); evaluate() measures a kernel's float colours against it.
+// it (docs/accuracy.md); evaluate() measures a kernel's float colours against it.
 //
 // The generator is deterministic for a given seed and sample count. It is used by the
 // tests (small counts), bench/stress_bench (full size) and tools/make_edge_gbuffer.
@@ -33,7 +33,7 @@ namespace clshade::stress {
 //             could reach at the pixel, |Ke| + |Ka La| + sum att(d) (|Kd Ld| + |Ks Ls|):
 //             relative to the colour, or to floor * S where the colour is smaller
 // Where |r| exceeds the largest float the expected float colour is +-FLT_MAX (the model
-// saturates, see README "Accuracy"), and k is compared with that.
+// saturates, see docs/accuracy.md), and k is compared with that.
 enum class BoundKind { Absolute, Relative };
 
 struct Bound {
@@ -100,7 +100,7 @@ std::string describe_pixel(const StressCase& c, size_t pixel);
 // Every case in one: the pixels of all `cases` stacked in one G-buffer (rows of 1024),
 // their materials concatenated (material indices renumbered), every case's lights and
 // the sum of their ambient terms. Each pixel is then lit by all the lights, so the
-// combined case has its own bound: relative 1e-4 with a floor of 0.1 (README).
+// combined case has its own bound: relative 1e-4 with a floor of 0.1 (docs/accuracy.md).
 StressCase combine_cases(const std::vector<StressCase>& cases);
 
 // Writes a case as the files `clshade shade GB.exr SCENE.json` reads: DIR/STEM.exr (its
