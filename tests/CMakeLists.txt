@@ -81,6 +81,9 @@ set_source_files_properties(host_raster_paths_test.cpp PROPERTIES SKIP_PRECOMPIL
 # not through clshade's own readers.
 if(TARGET cli_tests)
   target_link_libraries(cli_tests PRIVATE OpenImageIO::OpenImageIO)
+  # cli_readme_test.cpp runs the documents' commands with `build` linked to this build,
+  # and installs it (cmake --install) to a temporary prefix.
+  target_compile_definitions(cli_tests PRIVATE CLSHADE_BUILD_DIR="${PROJECT_BINARY_DIR}")
 endif()
 
 # The layering (host/CMakeLists.txt): a model-library file that includes OpenCL or an
