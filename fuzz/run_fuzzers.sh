@@ -18,8 +18,8 @@
 # stack addresses among them, so CI mode runs each target with address randomization off
 # (setarch -R), a fixed environment (env -i: PATH, the sanitizer options, OpenImageIO on one
 # thread) and paths relative to build-sanitize/, which make those addresses the same in
-# every run. Two runs still part now and then, for a cause not located yet (README, "Hard
-# inputs"): the verdict no longer depends on speed, but is not yet repeatable.
+# every run. Two runs still part now and then, for a cause not located yet (docs/fuzzing.md,
+# "Not yet repeatable"): the verdict no longer depends on speed, but is not yet repeatable.
 #
 # --explore runs each target for a time budget from a random seed, keeps what it
 # discovers in build-sanitize/fuzz-corpus/<target>/ for the next exploration, and is the
@@ -45,7 +45,7 @@ JOBS=${CLSHADE_FUZZ_JOBS:-2}
 ALL="fuzz_scene fuzz_job_file fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_off fuzz_mesh_stl fuzz_gbuffer_exr"
 
 # CI mode's inputs per target, measured on the development machine (2 cores shared with
-# other work, two targets at once; README, "Hard inputs"): 20 to 45 s each under a load of
+# other work, two targets at once; docs/fuzzing.md): 20 to 45 s each under a load of
 # about 9, 5 to 20 s under a load of 3.
 ci_runs() {
   case $1 in

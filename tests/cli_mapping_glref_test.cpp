@@ -490,7 +490,7 @@ TEST(MappingAgreement, SphereNormalMapAndReliefMatchLlvmpipe)
 }
 
 // The repository's OBJ + MTL example (meshes/cube_mtl.json: two materials, map_d with -clamp
-// on, illum ignored) as the README shows it.
+// on, illum ignored) as docs/mtl.md shows it.
 TEST(MappingAgreement, RepositoryCubeMtlMatchesLlvmpipe)
 {
     ASSERT_FALSE(glref_binary().empty());
@@ -509,7 +509,7 @@ TEST(MappingAgreement, RepositoryCubeMtlMatchesLlvmpipe)
 }
 
 // The repository's mapped OBJ + MTL example (meshes/bricks_mtl.json, written by
-// tools/make_mapping_assets mtl) as the README shows it: the MTL's materials as they are,
+// tools/make_mapping_assets mtl) as docs/surface-mapping.md shows it: the MTL's materials as they are,
 // norm (normal) on the left half, map_bump -bm 0.02 (bump) on the right. The maps must
 // matter: the same scene with both materials' mapping set to none by from_mtl entries
 // differs on the bricks' bevels.

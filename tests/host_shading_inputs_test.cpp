@@ -1,6 +1,6 @@
 // What make_shading_inputs hands the kernels (host/model/shading_inputs.h), against values
 // derived by hand: the ambient term is the sum over the lights (the model's
-// Ka * sum(La), README "How it works"), and lights move into the shading space as OpenGL
+// Ka * sum(La), docs/architecture.md, "How it works"), and lights move into the shading space as OpenGL
 // moves them: a point with the whole view matrix, a direction (w = 0) with its rotation only.
 #include <cmath>
 

@@ -1,5 +1,5 @@
 // The precision modes and the stable specular power, pinned to their documented bounds
-// (README, "Accuracy") on the analytic sphere and the stress suite's random pixels:
+// (docs/accuracy.md) on the analytic sphere and the stress suite's random pixels:
 //   precise: max abs error <= 1e-5 on well-conditioned pixels (colours of order 1,
 //            shininess <= 128), relative error <= 1e-4 (over reference values above
 //            1e-3) up to shininess 1e4;

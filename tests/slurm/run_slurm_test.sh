@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's Slurm recipe on a real Slurm: starts munged, slurmctld and slurmd on this
+# docs/slurm.md's Slurm recipe on a real Slurm: starts munged, slurmctld and slurmd on this
 # machine (one node with its CPUs and memory, everything on 127.0.0.1, every file in a
 # temporary folder), submits bench/slurm_array.sh as job arrays and checks that every job
 # of the batch ran exactly once, from the merged manifests and from `clshade batch --status`:
