@@ -310,6 +310,18 @@ TEST(DocumentExamples, EveryShellBlockOfTheDocsRuns)
         run_document(names[i]);
 }
 
+// The scene and the job file the README shows are the shipped files, word for word.
+TEST(DocumentExamples, TheReadmeShowsTheShippedSceneAndJobFile)
+{
+    const std::string readme = file_text(fs::path(CLSHADE_SOURCE_DIR) / "README.md");
+    for (const char* shown : {"meshes/demo.json", "meshes/demo_jobs.json"}) {
+        const std::string text = file_text(fs::path(CLSHADE_SOURCE_DIR) / shown);
+        ASSERT_FALSE(text.empty()) << shown;
+        EXPECT_NE(readme.find("```json\n" + text + "```\n"), std::string::npos)
+            << "README.md does not show " << shown << " as it is:\n" << text;
+    }
+}
+
 // Every file kNotRun and kRewrites name is a document the suite reads.
 TEST(DocumentExamples, TheListsNameExistingDocuments)
 {
