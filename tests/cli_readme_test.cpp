@@ -44,7 +44,7 @@ const NotRun kNotRun[] = {
     {"README.md", "bash build.sh demo",
      "installs Debian packages as root and builds build/, the build this suite is testing"},
     {"README.md", "bash build.sh test", "is this suite (what CI runs, .ci/run)"},
-    {"README.md", "sbatch --array=0-15 bench/slurm_array.sh jobs.json /scratch/out",
+    {"README.md", "sbatch --array=0-3 bench/slurm_array.sh meshes/demo_jobs.json /scratch/out",
      "needs a Slurm cluster: tests/slurm/run_slurm_test.sh runs this recipe on a real Slurm (a stage of "
      "bash build.sh test)"},
     {"docs/slurm.md", "sbatch --array=0-15 bench/slurm_array.sh jobs.json /scratch/out     # CLSHADE=path if not on PATH",
