@@ -198,7 +198,7 @@ void print_summary(const RenderReport& r, double total_ms, FILE* out)
     }
 }
 
-// The time each stage of a run took, in ms, for --stats "stages" (README, --stats).
+// The time each stage of a run took, in ms, for --stats "stages" (docs/stats.md).
 nlohmann::json stages_json(double scene_ms, double setup_ms, const RenderReport& r, const ImageWriteTimes& w)
 {
     return {{"start_to_main", process_clock().before_main_ms},

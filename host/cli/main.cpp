@@ -1,4 +1,4 @@
-// clshade: the command line (README, "The command line").
+// clshade: the command line (README.md, "Command line").
 //
 //   clshade render SCENE.json -o OUT.png|OUT.exr [--size WxH] [--gbuffer-out GB.exr]
 //                  [--mode pixel|vertex|compare] [--set KEY=VALUE]... COMMON
