@@ -1,7 +1,7 @@
 #!/bin/sh
 # The wait a user sees: whole processes timed end to end (fork to exit), with clshade's
 # own stages beside them (--stats "stages").
-#   1. `clshade --help` and `clshade info`;
+#   1. `clshade --help`, `clshade --version` and `clshade info`;
 #   2. `clshade render` of a mesh at 1920x1080 to PNG (and to EXR), each stage's median;
 #   3. the OpenGL llvmpipe process doing the same job: `clshade-glref SCENE -o OUT.png`
 #      (bench/glref: OSMesa, reads the mesh, draws once, writes the PNG).
@@ -61,6 +61,7 @@ timed() {
 
 rm -f stats.json
 timed help "$CLSHADE" --help
+timed version "$CLSHADE" --version
 timed info "$CLSHADE" info
 timed render_png "$CLSHADE" render scene.json -o out.png --size "$SIZE" --stats stats.json
 rm -f stats.json
@@ -79,6 +80,7 @@ stage() {
 }
 
 help_ms=$(median <help.ms)
+version_ms=$(median <version.ms)
 info_ms=$(median <info.ms)
 png_ms=$(median <render_png.ms)
 exr_ms=$(median <render_exr.ms)
@@ -86,6 +88,7 @@ gl_ms=$([ "$GLREF" = "-" ] && echo nan || median <glref.ms)
 {
   echo "mesh $MESH at $SIZE, medians of $RUNS runs (after one warm-up), whole processes"
   printf "  clshade --help         %8.1f ms\n" "$help_ms"
+  printf "  clshade --version      %8.1f ms\n" "$version_ms"
   printf "  clshade info           %8.1f ms\n" "$info_ms"
   printf "  clshade render -> PNG  %8.1f ms\n" "$png_ms"
   for s in start_to_main scene opencl_setup textures meshes rasterization kernel_program shading encoding writing; do
@@ -98,6 +101,6 @@ gl_ms=$([ "$GLREF" = "-" ] && echo nan || median <glref.ms)
     awk -v a="$png_ms" -v b="$gl_ms" 'BEGIN { printf "  clshade / llvmpipe     %8.2fx\n", a / b }'
   fi
 } | tee results.txt
-printf '{"size": "%s", "runs": %d, "help_ms": %s, "info_ms": %s, "render_png_ms": %s, "render_exr_ms": %s, "glref_png_ms": %s}\n' \
-  "$SIZE" "$RUNS" "$help_ms" "$info_ms" "$png_ms" "$exr_ms" "$gl_ms" >results.json
+printf '{"size": "%s", "runs": %d, "help_ms": %s, "version_ms": %s, "info_ms": %s, "render_png_ms": %s, "render_exr_ms": %s, "glref_png_ms": %s}\n' \
+  "$SIZE" "$RUNS" "$help_ms" "$version_ms" "$info_ms" "$png_ms" "$exr_ms" "$gl_ms" >results.json
 echo "results: $WORK/results.json"
