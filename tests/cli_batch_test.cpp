@@ -308,20 +308,36 @@ TEST(BatchCli, RerunSkipsJobsWhoseParametersAndOutputMatchAndRedoesTheOthers)
     EXPECT_EQ(read_rows(b.out / "manifest.jsonl").size(), 4u);
     // --reference adds figures: the jobs without them rerun, keeping their hash; with the
     // figures there, a rerun with or without --reference skips every job.
-    const std::vector<json> before = read_rows(b.out / "manifest.jsonl");
+    std::map<int, std::string> hash_before; // rows are in the order the jobs finished
+    for (const json& row : read_rows(b.out / "manifest.jsonl"))
+        hash_before[row["job"].get<int>()] = row["hash"];
     ASSERT_EQ(test::run_command(batch_command(b, "--reference"), &output), 0) << output;
     EXPECT_NE(output.find("4 done, 0 already done"), std::string::npos) << output;
     const std::vector<json> after = read_rows(b.out / "manifest.jsonl");
-    ASSERT_EQ(after.size(), before.size());
-    for (size_t i = 0; i < after.size(); ++i) {
-        ASSERT_TRUE(after[i].contains("reference")) << after[i].dump();
-        EXPECT_LT(after[i]["reference"]["max_abs"].get<double>(), 1e-4) << after[i].dump();
-        EXPECT_EQ(after[i]["hash"], before[i]["hash"]) << "--reference changed job " << i << "'s identity";
+    ASSERT_EQ(after.size(), hash_before.size());
+    for (const json& row : after) {
+        ASSERT_TRUE(row.contains("reference")) << row.dump();
+        EXPECT_LT(row["reference"]["max_abs"].get<double>(), 1e-4) << row.dump();
+        EXPECT_EQ(row["hash"], hash_before[row["job"].get<int>()]) << "--reference changed the identity of " << row.dump();
     }
     ASSERT_EQ(test::run_command(batch_command(b, "--reference"), &output), 0) << output;
     EXPECT_NE(output.find("0 done, 4 already done"), std::string::npos) << output;
     ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
     EXPECT_NE(output.find("0 done, 4 already done"), std::string::npos) << output;
+}
+
+TEST(BatchCli, ACompareJobsExtraImageNamedByAnotherJobIsRefused)
+{
+    const json jobs = json::array({{{"output", "c.png"}, {"set", {{"shading.mode", "compare"}}}},
+                                   {{"output", "c.vertex.png"}}});
+    BatchDir b = make_batch(base_scene("sphere.obj", 16, 12), jobs);
+    std::string output;
+    EXPECT_EQ(test::run_command(batch_command(b), &output), 2) << output;
+    EXPECT_NE(output.find("jobs[0]: compare mode writes \"c.vertex.png\" beside \"c.png\", which is the output of "
+                          "jobs[1]"),
+              std::string::npos)
+        << output;
+    EXPECT_FALSE(fs::exists(b.out / "c.png"));
 }
 
 // A compare-mode job writes its three images, as render does, and its row names them; a
@@ -348,6 +364,11 @@ TEST(BatchCli, CompareJobsWriteTheirThreeImagesAndLightsAppendToTheDefault)
             listed = true;
         }
     EXPECT_TRUE(listed);
+    // A missing extra image reruns its job.
+    fs::remove(b.out / "cmp.diff.png");
+    ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
+    EXPECT_NE(output.find("1 done, 2 already done"), std::string::npos) << output;
+    EXPECT_TRUE(fs::exists(b.out / "cmp.diff.png"));
     // The second light only adds red: green and blue as with the default light alone
     // (within a step of 8 bits: the two-light kernel variant may round otherwise).
     const Image one = read_image_float(b.out / "one.png"), two = read_image_float(b.out / "two.png");

@@ -31,12 +31,14 @@ TEST(CliGrammar, EveryUsageErrorIsOneLineWithTheHelpHintAndExit2)
     const fs::path work = grammar_work();
     const std::pair<const char*, const char*> cases[] = {
         {"", "clshade --help"},
-        {"paint scene.json", "clshade --help"},
+        {"paint scene.json", "unknown subcommand \"paint\", expected render, shade, info or batch"},
         {"render scene.json", "clshade render --help"}, // no -o
         {"render scene.json -o x.png --no-such-option", "clshade render --help"},
         {"render scene.json -o x.png --device -1", "--device: got \"-1\", expected a device number"},
         {"render scene.json -o x.png --device 99999999999", "--device: got \"99999999999\""},
         {"render scene.json -o x.png --device one", "--device: got \"one\""},
+        {"render scene.json -o x.png --device 4096", "--device: got \"4096\", expected a device number from 0 to"},
+        {"render scene.json -o x.png --set image..width=3", "--set: override key"},
         {"render scene.json -o x.tif", "-o: got \"x.tif\""},
         {"render scene.json -o x.png --size 0x4", "--size: got \"0x4\""},
         {"render scene.json -o x.png --mode flat", "--mode: got \"flat\""},
@@ -77,19 +79,25 @@ TEST(CliGrammar, VersionOnEverySubcommand)
     const std::string cmake = test::read_file(test::source_dir() / "CMakeLists.txt");
     std::smatch m;
     ASSERT_TRUE(std::regex_search(cmake, m, std::regex(R"(project\(clshade VERSION ([0-9.]+))")));
-    std::string describe;
-    const bool git = test::run_command("git -C '" + test::source_dir().string() +
-                                           "' describe --always --dirty --tags 2>/dev/null",
-                                       &describe) == 0;
     const fs::path work = grammar_work();
     for (const char* args : {"--version", "render --version", "shade --version", "info --version",
                              "batch --version", "render scene.json -o x.png --version"}) {
         const test::CliStreams r = test::clshade_streams(work, args);
         EXPECT_EQ(r.code, 0) << args << r.err;
         EXPECT_EQ(r.out.rfind("clshade " + m[1].str() + " (", 0), 0u) << args << "\n" << r.out;
-        if (git) { // the tree the test runs in is the tree the binary was built from
-            EXPECT_NE(r.out.find("(" + describe.substr(0, describe.find_first_of("-\n"))), std::string::npos)
-                << r.out << " against " << describe;
+        // The description is git's: a commit of this repository (with -dirty for local
+        // changes), or the words for a tree outside git.
+        std::smatch d;
+        ASSERT_TRUE(std::regex_search(r.out, d, std::regex(R"(^clshade [0-9.]+ \((.*?)(-dirty)?\)\n)"))) << r.out;
+        const std::string described = d[1].str();
+        if (described != "not a git checkout") {
+            // "abc1234", or "v1.0-3-gabc1234" under a tag: the commit is after "-g".
+            const size_t g = described.rfind("-g");
+            const std::string commit = g == std::string::npos ? described : described.substr(g + 2);
+            EXPECT_EQ(test::run_command("git -C '" + test::source_dir().string() + "' cat-file -e '" + commit +
+                                        "^{commit}'"),
+                      0)
+                << described << " is not a commit of " << test::source_dir();
         }
         EXPECT_NE(r.out.find("OpenCL platform: Portable Computing Language, OpenCL "), std::string::npos) << r.out;
     }
@@ -107,6 +115,15 @@ TEST(CliGrammar, SetChangesOneSceneFieldOfRenderAndShade)
     EXPECT_EQ(image.width, 20);
     EXPECT_EQ(image.height, 10);
     EXPECT_EQ(test::read_json(work / "s.json")["mode"], "vertex");
+    // Applied in the order given: the last value of a key wins, and a later key sees what an
+    // earlier one set (here an unknown field of the light just given).
+    r = test::clshade_streams(work, "render scene.json -o x.png -D image.width=10 -D image.width=12 -D image.height=4");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(test::read_rgba8(work / "x.png").width, 12);
+    r = test::clshade_streams(work, "render scene.json -o y.png -D 'lights=[{\"position\": [0, 0, 1, 0]}]' "
+                                    "-D /lights/0/glow=1");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("lights[0].glow: unknown key"), std::string::npos) << r.err;
     // A value of the wrong kind is reported as the scene's field, naming --set.
     r = test::clshade_streams(work, "render scene.json -o y.png --set image.width=wide");
     EXPECT_EQ(r.code, 2);
@@ -153,20 +170,21 @@ TEST(CliGrammar, VerboseNamesTheStagesAndACompile)
     EXPECT_EQ(r.err.find("compiling"), std::string::npos) << r.err;
 }
 
-// On a terminal (script(1) gives the process one), a render that runs past a second shows
-// its stage in place; a cold kernel compile (PoCL's cache and clshade's both empty) does.
+// On a terminal (script(1) gives the process one) a render shows its stage in place once
+// CLSHADE_PROGRESS_AFTER seconds have passed (0 here, so at once), and says when it compiles
+// a kernel (a program cache of its own: the kernel is not in it).
 TEST(CliGrammar, ATerminalSeesTheCompileAndTheProgress)
 {
     const fs::path work = grammar_work();
-    const std::string caches = "CLSHADE_CACHE_DIR='" + (work.parent_path() / "cache").string() +
-                               "' POCL_CACHE_DIR='" + (work.parent_path() / "pocl").string() + "'";
+    const std::string env = "CLSHADE_PROGRESS_AFTER=0 CLSHADE_CACHE_DIR='" + (work.parent_path() / "cache").string() + "'";
     std::string output;
-    const int status = test::run_command("cd '" + work.string() + "' && " + caches + " script -qec \"'" +
+    const int status = test::run_command("cd '" + work.string() + "' && " + env + " script -qec \"'" +
                                              test::clshade_binary() + "' render scene.json -o x.png\" /dev/null",
                                          &output);
     ASSERT_EQ(status, 0) << output;
     EXPECT_NE(output.find("clshade: compiling kernels/shade_pixels.cl"), std::string::npos) << output;
-    EXPECT_TRUE(std::regex_search(output, std::regex(R"(\rclshade: [a-z ]+\.\.\. [0-9]+\.[0-9] s)"))) << output;
+    EXPECT_TRUE(std::regex_search(output, std::regex("\rclshade: rasterization\\.\\.\\. [0-9]+\\.[0-9] s"))) << output;
+    EXPECT_NE(output.find("clshade: 32x24,"), std::string::npos) << output;
     EXPECT_TRUE(fs::exists(work / "x.png"));
 }
 

@@ -3,7 +3,12 @@
 // link is written through (its target replaced, the link kept); `--stats -` puts the JSON
 // alone on standard output; a refused run leaves nothing behind, not even a temporary.
 #include <chrono>
+#include <csignal>
 #include <set>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -56,6 +61,10 @@ TEST(CliOutputs, TwoOutputsNamingOneFileAreRefusedBeforeAnyWork)
     // Through a link, and into compare mode's own extra outputs.
     fs::create_symlink("x.exr", work / "alias.exr");
     expect_refused(work, "render scene.json -o x.exr --gbuffer-out alias.exr", "the same file");
+    // A hard link to an existing file is the same file too.
+    test::write_file(work / "old.exr", "old");
+    fs::create_hard_link(work / "old.exr", work / "hard.exr");
+    expect_refused(work, "render scene.json -o old.exr --gbuffer-out hard.exr", "the same file");
     expect_refused(work, "render scene.json -o c.png --mode compare --stats c.diff.png",
                    "--stats: \"c.diff.png\": -o (compare mode's difference image) writes \"c.diff.png\"");
 }
@@ -67,9 +76,10 @@ TEST(CliOutputs, PathsThatAreNotRegularFilesAreRefused)
     expect_refused(work, "render scene.json -o folder.png", "-o: \"folder.png\": is a folder, expected a regular file");
     expect_refused(work, "render scene.json -o x.png --stats .", "is a folder");
     expect_refused(work, "render scene.json -o x.png --stats /dev/null", "is a character device");
-    // /dev/stdout: a link into /proc that used to be replaced by a regular file.
+    // /dev/stdout and /dev/fd/1: links into /proc, descriptors rather than files to replace.
     expect_refused(work, "render scene.json -o x.png --stats /dev/stdout", "`--stats -` writes to the standard output");
     EXPECT_TRUE(fs::is_symlink("/dev/stdout"));
+    expect_refused(work, "render scene.json -o x.png --stats /dev/fd/1", "is under /proc");
     // A folder that no process may create files in, whoever runs the test.
     expect_refused(work, "render scene.json -o x.png --stats /proc/clshade-stats.json", "is under /proc");
     expect_refused(work, "render scene.json -o x.png --stats missing/s.json", "the folder \"missing\" does not exist");
@@ -93,6 +103,46 @@ TEST(CliOutputs, ALinkIsWrittenThroughAndKept)
     EXPECT_EQ(image.height, 24);
     EXPECT_EQ(test::read_json(work / "real/stats.json")["width"], 32);
     EXPECT_EQ(files_in(work / "real"), (std::set<std::string>{"image.png", "stats.json"})) << "no temporary left";
+}
+
+// A relative link's ".." counts from the folder the link is really in, also when that
+// folder is reached through a link of its own.
+TEST(CliOutputs, ALinkInALinkedFolderIsWrittenWhereItPoints)
+{
+    const fs::path work = outputs_work();
+    fs::create_directories(work / "d/e");
+    fs::create_directory_symlink("d/e", work / "de");
+    fs::create_symlink("../o.png", work / "d/e/l.png"); // names d/o.png
+    const test::CliStreams r = test::clshade_streams(work, "render scene.json -o de/l.png");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(test::read_rgba8(work / "d/o.png").width, 32);
+    EXPECT_FALSE(fs::exists(work / "o.png"));
+    EXPECT_TRUE(fs::is_symlink(work / "d/e/l.png"));
+}
+
+// Ctrl-C during a render: exit 130, and the temporaries claimed for its outputs are gone.
+TEST(CliOutputs, AnInterruptedRenderLeavesNothing)
+{
+    const fs::path work = outputs_work();
+    const std::string command = "cd '" + work.string() + "' && exec '" + test::clshade_binary() +
+                                "' render scene.json --size 4096x4096 --reference -o big.png --gbuffer-out g.exr "
+                                "--stats s.json >/dev/null 2>&1";
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    // The outputs are claimed (three temporaries) before the render starts.
+    for (int i = 0; i < 2000 && files_in(work).size() < 4; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_EQ(files_in(work).size(), 4u);
+    kill(pid, SIGINT);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    EXPECT_EQ(files_in(work), (std::set<std::string>{"scene.json"}));
 }
 
 TEST(CliOutputs, StatsDashIsTheJsonAloneOnStandardOutput)

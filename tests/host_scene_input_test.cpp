@@ -92,18 +92,18 @@ TEST(SceneInput, AnOverrideIntoAbsentLightsStartsFromTheDefaultLight)
 
 TEST(SceneInput, CommandLineAssignmentsParseJsonOrTakeAWordAsAString)
 {
-    json set = json::object();
-    add_override(set, "image.width=320", "--set");
-    add_override(set, "/lights/0/position=[1,2,3,1]", "--set");
-    add_override(set, "shading.mode=vertex", "--set");
-    add_override(set, "materials.0.name=\"x=y\"", "--set");
-    EXPECT_EQ(set["image.width"], 320);
-    EXPECT_EQ(set["/lights/0/position"], json({1, 2, 3, 1}));
-    EXPECT_EQ(set["shading.mode"], "vertex");
-    EXPECT_EQ(set["materials.0.name"], "x=y");
-    EXPECT_EQ(input_error_of([&] { add_override(set, "image.width", "--set"); }),
+    EXPECT_EQ(parse_override("image.width=320", "--set"), json({{"image.width", 320}}));
+    EXPECT_EQ(parse_override("/lights/0/position=[1,2,3,1]", "--set"), json({{"/lights/0/position", {1, 2, 3, 1}}}));
+    EXPECT_EQ(parse_override("shading.mode=vertex", "--set"), json({{"shading.mode", "vertex"}}));
+    EXPECT_EQ(parse_override("materials.0.name=\"x=y\"", "--set"), json({{"materials.0.name", "x=y"}}));
+    EXPECT_EQ(input_error_of([] { parse_override("image.width", "--set"); }),
               "--set: got \"image.width\", expected KEY=VALUE such as image.width=320 or /lights/0/position=[1,2,3,1]");
-    EXPECT_NE(input_error_of([&] { add_override(set, "=3", "--set"); }).find("expected KEY=VALUE"), std::string::npos);
+    EXPECT_NE(input_error_of([] { parse_override("=3", "--set"); }).find("expected KEY=VALUE"), std::string::npos);
+    EXPECT_NE(input_error_of([] { parse_override("image..width=3", "--set"); }).find("--set: override key"),
+              std::string::npos);
+    EXPECT_NE(input_error_of([] { parse_override("camera={\"eye\": [0,0,3], \"eye\": [0,0,4]}", "--set"); })
+                  .find("key \"eye\" given twice"),
+              std::string::npos);
 }
 
 } // namespace

@@ -477,6 +477,18 @@ struct Planned {
 // This shard's jobs (every N-th from I) less those a previous run finished with the same
 // parameters and whose output is whole (their rows go to `kept`), ordered so that jobs
 // with the same geometry run one after another. *jobs receives the shard's job count.
+// Whether the extra images a done compare-mode row names are there (rows of other modes
+// name none).
+bool extra_outputs_present(const Row& row, const std::filesystem::path& out_dir)
+{
+    for (const char* key : {"vertex_output", "diff_output"}) {
+        std::error_code ec;
+        if (row.contains(key) && !std::filesystem::is_regular_file(out_dir / row.value(key, ""), ec))
+            return false;
+    }
+    return true;
+}
+
 std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, const std::filesystem::path& out_dir,
                                const std::filesystem::path& manifest, std::vector<Row>& kept, size_t* jobs)
 {
@@ -485,6 +497,9 @@ std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, c
         mine.push_back(i);
     *jobs = mine.size();
     const std::map<size_t, Row> old_rows = read_manifest(manifest);
+    std::map<std::string, size_t> output_of; // every job's output, for compare mode's extra images
+    for (const BatchJob& job : jf.jobs)
+        output_of.emplace(job.output, job.index);
     std::vector<Planned> plan;
     for (size_t i : mine) {
         const BatchJob& job = jf.jobs[i];
@@ -494,6 +509,14 @@ std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, c
         } catch (const std::exception&) {
             // Recorded as the job's failure when the pipeline gets to it.
         }
+        if (r && r->scene.shading.mode == ShadingMode::Compare) {
+            const CompareOutputs extra = compare_outputs(job.output);
+            for (const std::filesystem::path& file : {extra.vertex, extra.diff})
+                if (const auto other = output_of.find(file.string()); other != output_of.end())
+                    throw input_error(jf.file.string(), ": ", job.where, ": compare mode writes \"", file.string(),
+                                      "\" beside \"", job.output, "\", which is the output of ",
+                                      jf.jobs[other->second].where, "; expected an output name of its own");
+        }
         auto old = old_rows.find(i);
         if (r && old != old_rows.end()) {
             const Row& row = old->second;
@@ -501,7 +524,7 @@ std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, c
             const auto bytes = std::filesystem::file_size(out_dir / job.output, size_ec);
             if (row.value("status", "") == "done" && row.value("hash", "") == r->hash &&
                 row.value("output", "") == job.output && !size_ec && row.value("bytes", uint64_t(0)) == bytes &&
-                (!options.reference || row.contains("reference"))) {
+                (!options.reference || row.contains("reference")) && extra_outputs_present(row, out_dir)) {
                 kept.push_back(row);
                 continue;
             }
@@ -598,22 +621,12 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
 }
 
 // Writes a job's image, and in compare mode its per-vertex image and heat map beside it
-// (compare_outputs), all or none.
+// (compare_outputs), renamed into place once all are written.
 void write_job_images(Work& w, const std::filesystem::path& path, Compression compression)
 {
     OutputFiles outputs;
-    std::vector<std::pair<const Image*, std::filesystem::path>> images = {{&w.image, outputs.add(path, "output")}};
-    if (w.compare) {
-        const CompareOutputs extra = compare_outputs(path);
-        images.push_back({&w.compare->vertex, outputs.add(extra.vertex, "output (per-vertex image)")});
-        images.push_back({&w.compare->diff, outputs.add(extra.diff, "output (difference image)")});
-    }
-    w.encode_ms = 0;
-    for (const auto& [image, file] : images) {
-        ImageWriteTimes times;
-        write_image(*image, file, compression, &times);
-        w.encode_ms += times.encode_ms;
-    }
+    const RenderImageFiles files = claim_render_images(outputs, path, "output", w.compare.has_value());
+    w.encode_ms = write_render_images(outputs, files, w.image, w.compare ? &*w.compare : nullptr, compression).encode_ms;
     outputs.commit();
     w.compare.reset();
 }

@@ -2,7 +2,9 @@
 
 #include <charconv>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <future>
@@ -57,10 +59,13 @@ Scene load_scene_with(const std::string& file, const std::vector<std::string>& a
 {
     if (assignments.empty())
         return load_scene(file, use);
-    nlohmann::json set = nlohmann::json::object();
-    for (const std::string& a : assignments)
-        as_usage([&] { add_override(set, a, "--set"); });
-    const nlohmann::json document = apply_overrides(read_scene_document(file), set, file + ": --set");
+    // One at a time, in the order given: a later --set sees what an earlier one did.
+    nlohmann::json document = read_scene_document(file);
+    for (const std::string& a : assignments) {
+        nlohmann::json set;
+        as_usage([&] { set = parse_override(a, "--set"); });
+        document = apply_overrides(document, set, file + ": --set");
+    }
     return parse_scene(document, file + " (with --set)", fs::path(file).parent_path(), use);
 }
 
@@ -113,7 +118,7 @@ std::string json_number(double v) { return std::isfinite(v) ? nlohmann::json(v).
 class StatsOutput {
 public:
     StatsOutput(OutputFiles& outputs, const std::string& stats)
-        : wanted_(!stats.empty()), to_stdout_(stats == "-"),
+        : file_(stats), wanted_(!stats.empty()), to_stdout_(stats == "-"),
           temporary_(!wanted_ || to_stdout_ ? fs::path() : outputs.add(stats, "--stats"))
     {
     }
@@ -129,18 +134,18 @@ public:
         std::ofstream out(temporary_, std::ios::binary);
         out << text_;
         if (!out.flush())
-            throw input_error(temporary_.string(), ": cannot write the statistics file");
+            throw input_error("--stats: \"", file_, "\": cannot write the statistics file");
     }
     // After the outputs are committed: the JSON on standard output, for "-".
     void print() const
     {
-        if (to_stdout_) {
-            std::fputs(text_.c_str(), stdout);
-            std::fflush(stdout);
-        }
+        if (to_stdout_ && (std::fputs(text_.c_str(), stdout) < 0 || std::fflush(stdout) != 0))
+            throw input_error("--stats -: cannot write the statistics to the standard output (",
+                              std::strerror(errno), ")");
     }
 
 private:
+    std::string file_;
     bool wanted_;
     bool to_stdout_;
     fs::path temporary_;
@@ -226,16 +231,19 @@ nlohmann::json stats_json(const RenderReport& report, const nlohmann::json& stag
     return j;
 }
 
-// Writes each image to its temporary file (OutputFiles::add), adding up the times.
-void write_images(const std::vector<std::pair<const Image*, fs::path>>& images, Compression compression,
-                  ImageWriteTimes& times)
+// The end of a render or shade whose images are written to their temporaries: the
+// statistics (total_ms now), every output renamed into place, then the JSON of `--stats -`
+// and the summary lines.
+void finish_run(OutputFiles& outputs, StatsOutput& stats, const RenderReport& report, const nlohmann::json& stages,
+                Compression compression)
 {
-    for (const auto& [image, file] : images) {
-        ImageWriteTimes t;
-        write_image(*image, file, compression, &t);
-        times.encode_ms += t.encode_ms;
-        times.write_ms += t.write_ms;
-    }
+    const double total_ms = process_ms();
+    if (stats.wanted())
+        stats.write(stats_json(report, stages, compression, total_ms));
+    outputs.commit();
+    stats.print();
+    print_summary(report, total_ms, stats.summary());
+    print_compare(report, stats.summary());
 }
 
 // Connects a render's stages and kernel compiles to what the user sees.
@@ -293,6 +301,9 @@ int run_render(const RenderCommand& c)
     request.format = output_format(o.output);
     request.max_memory = parse_memory(o.max_memory);
     const int device = parse_device(o.device, "--device");
+    remove_temporaries_on_signal();
+    Feedback feedback(Feedback::mode_for(o.verbose)); // before the renderer, which points at it
+    feedback.stage("scene");
     auto t = Clock::now();
     Scene scene = load_scene_with(c.scene, o.set, SceneUse::Render);
     const double scene_ms = ms_since(t);
@@ -308,21 +319,16 @@ int run_render(const RenderCommand& c)
     // Every output is claimed before any work, and all are renamed into place at the end.
     OutputFiles outputs;
     const bool comparing = scene.shading.mode == ShadingMode::Compare;
-    const fs::path image_file = outputs.add(o.output, "-o");
-    fs::path vertex_file, diff_file;
-    if (comparing) {
-        const CompareOutputs extra = compare_outputs(o.output);
-        vertex_file = outputs.add(extra.vertex, "-o (compare mode's per-vertex image)");
-        diff_file = outputs.add(extra.diff, "-o (compare mode's difference image)");
-    }
+    const RenderImageFiles image_files = claim_render_images(outputs, o.output, "-o", comparing);
     if (!c.gbuffer_out.empty())
         request.gbuffer_out = outputs.add(c.gbuffer_out, "--gbuffer-out");
     StatsOutput stats(outputs, o.stats);
 
     // The meshes load on a thread of their own while the OpenCL device opens (PoCL's
-    // loading of LLVM is most of that). A device error is reported as before; a mesh that
-    // fails to load here is left to render(), which loads it again and reports its error
-    // in the order of before (textures first).
+    // loading of LLVM is most of that). A device error is reported first; a mesh that fails
+    // to load here is left to render(), which loads it again and reports its error after
+    // the textures', in the order of the stages.
+    feedback.stage("opencl setup and meshes");
     std::future<std::pair<std::map<fs::path, Mesh>, double>> meshes =
         std::async(std::launch::async, [&scene, max = request.max_memory] {
             const auto start = Clock::now();
@@ -346,27 +352,13 @@ int run_render(const RenderCommand& c)
     }
     RenderReport report;
     CompareImages compare;
-    ImageWriteTimes written;
-    {
-        Feedback feedback(Feedback::mode_for(o.verbose));
-        observe(renderer, request, feedback);
-        Image image = renderer.render(scene, request, report, comparing ? &compare : nullptr);
-        report.meshes_ms += mesh_ms; // loading (beside opencl_setup) and placing
-        feedback.stage("encoding");
-        if (comparing)
-            write_images({{&image, image_file}, {&compare.vertex, vertex_file}, {&compare.diff, diff_file}},
-                         compression, written);
-        else
-            write_images({{&image, image_file}}, compression, written);
-        renderer.runtime().set_compile_observer({});
-    }
-    const double total_ms = process_ms();
-    if (stats.wanted())
-        stats.write(stats_json(report, stages_json(scene_ms, setup_ms, report, written), compression, total_ms));
-    outputs.commit();
-    stats.print();
-    print_summary(report, total_ms, stats.summary());
-    print_compare(report, stats.summary());
+    observe(renderer, request, feedback);
+    Image image = renderer.render(scene, request, report, comparing ? &compare : nullptr);
+    report.meshes_ms += mesh_ms; // loading (beside opencl_setup) and placing
+    feedback.stage("encoding");
+    const ImageWriteTimes written = write_render_images(outputs, image_files, image, &compare, compression);
+    feedback.finish();
+    finish_run(outputs, stats, report, stages_json(scene_ms, setup_ms, report, written), compression);
     return 0;
 }
 
@@ -378,6 +370,9 @@ int run_shade(const ShadeCommand& c)
         compression = parse_compression(o.compression, "--compression");
         check_output_path(o.output, "-o");
     });
+    remove_temporaries_on_signal();
+    Feedback feedback(Feedback::mode_for(o.verbose)); // before the renderer, which points at it
+    feedback.stage("scene");
     auto t = Clock::now();
     Scene scene = load_scene_with(c.scene, o.set, SceneUse::Shade);
     const double scene_ms = ms_since(t);
@@ -387,6 +382,7 @@ int run_shade(const ShadeCommand& c)
     request.format = output_format(o.output);
     request.max_memory = parse_memory(o.max_memory);
     const int device = parse_device(o.device, "--device");
+    feedback.stage("G-buffer file");
     t = Clock::now();
     GBuffer gbuffer = read_gbuffer_exr(c.gbuffer, request.max_memory);
     const double gbuffer_ms = ms_since(t);
@@ -403,30 +399,21 @@ int run_shade(const ShadeCommand& c)
                                   c.scene);
         }
     OutputFiles outputs;
-    const fs::path image_file = outputs.add(o.output, "-o");
+    const RenderImageFiles image_files = claim_render_images(outputs, o.output, "-o", false);
     StatsOutput stats(outputs, o.stats);
+    feedback.stage("opencl setup");
     t = Clock::now();
     Renderer renderer(device);
     const double setup_ms = ms_since(t);
     RenderReport report;
-    ImageWriteTimes written;
-    {
-        Feedback feedback(Feedback::mode_for(o.verbose));
-        observe(renderer, request, feedback);
-        Image image = renderer.shade(gbuffer, scene, request, report);
-        feedback.stage("encoding");
-        write_images({{&image, image_file}}, compression, written);
-        renderer.runtime().set_compile_observer({});
-    }
-    const double total_ms = process_ms();
-    if (stats.wanted()) {
-        nlohmann::json stages = stages_json(scene_ms, setup_ms, report, written);
-        stages["gbuffer_file"] = gbuffer_ms;
-        stats.write(stats_json(report, stages, compression, total_ms));
-    }
-    outputs.commit();
-    stats.print();
-    print_summary(report, total_ms, stats.summary());
+    observe(renderer, request, feedback);
+    Image image = renderer.shade(gbuffer, scene, request, report);
+    feedback.stage("encoding");
+    const ImageWriteTimes written = write_render_images(outputs, image_files, image, nullptr, compression);
+    feedback.finish();
+    nlohmann::json stages = stages_json(scene_ms, setup_ms, report, written);
+    stages["gbuffer_file"] = gbuffer_ms;
+    finish_run(outputs, stats, report, stages, compression);
     return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "host/cli/feedback.h"
 
 #include <cstdio>
+#include <cstdlib>
 
 #include <unistd.h>
 
@@ -11,9 +12,6 @@ double seconds_since(std::chrono::steady_clock::time_point t)
 {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
-
-// Progress appears once a render has run this long; shorter renders print nothing.
-constexpr double kQuietSeconds = 1.0;
 
 } // namespace
 
@@ -26,11 +24,19 @@ Feedback::Mode Feedback::mode_for(bool verbose)
 
 Feedback::Feedback(Mode mode) : mode_(mode)
 {
+    if (const char* after = std::getenv("CLSHADE_PROGRESS_AFTER"); after && *after) {
+        char* end = nullptr;
+        const double seconds = std::strtod(after, &end);
+        if (*end == '\0' && seconds >= 0)
+            quiet_seconds_ = seconds;
+    }
     if (mode_ == Mode::Terminal)
         thread_ = std::thread([this] { tick(); });
 }
 
-Feedback::~Feedback()
+Feedback::~Feedback() { finish(); }
+
+void Feedback::finish()
 {
     {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -45,9 +51,13 @@ Feedback::~Feedback()
 void Feedback::stage(const char* stage)
 {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (done_)
+        return;
     stage_ = stage;
     if (mode_ == Mode::Lines)
         std::fprintf(stderr, "clshade: %s (%.2f s)\n", stage, seconds_since(start_));
+    else if (mode_ == Mode::Terminal && seconds_since(start_) >= quiet_seconds_)
+        print_progress();
 }
 
 void Feedback::compile(const std::string& file, double ms)
@@ -69,12 +79,12 @@ void Feedback::tick()
     std::unique_lock<std::mutex> lock(mutex_);
     while (!done_) {
         wake_.wait_for(lock, std::chrono::milliseconds(250));
-        if (!done_ && seconds_since(start_) >= kQuietSeconds)
-            print_progress(lock);
+        if (!done_ && seconds_since(start_) >= quiet_seconds_)
+            print_progress();
     }
 }
 
-void Feedback::print_progress(std::unique_lock<std::mutex>&)
+void Feedback::print_progress()
 {
     std::fprintf(stderr, "\rclshade: %s... %.1f s\033[K", stage_.c_str(), seconds_since(start_));
     std::fflush(stderr);

@@ -19,7 +19,9 @@ public:
     static Mode mode_for(bool verbose);
 
     explicit Feedback(Mode mode);
-    ~Feedback(); // ends the progress line
+    ~Feedback(); // finish()
+    // Stops the progress and clears its line, before the summary is printed.
+    void finish();
     Feedback(const Feedback&) = delete;
     Feedback& operator=(const Feedback&) = delete;
 
@@ -31,11 +33,12 @@ public:
 
 private:
     void tick(); // the progress thread's loop
-    void print_progress(std::unique_lock<std::mutex>& lock);
-    void clear_line();
+    void print_progress(); // with mutex_ held
+    void clear_line();     // with mutex_ held
 
     const Mode mode_;
     const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+    double quiet_seconds_ = 1.0; // progress shows after this long
     std::mutex mutex_;
     std::condition_variable wake_;
     std::string stage_ = "starting";

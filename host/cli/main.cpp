@@ -123,7 +123,12 @@ int main(int argc, char** argv)
     } catch (const CLI::Success& e) { // --help
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "clshade: error: %s; %s\n", e.what(), help_hint(app).c_str());
+        // A first word that names no subcommand reads better than CLI11's "A subcommand is
+        // required".
+        std::string what = e.what();
+        if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty())
+            what = std::string("unknown subcommand \"") + argv[1] + "\", expected render, shade, info or batch";
+        std::fprintf(stderr, "clshade: error: %s; %s\n", what.c_str(), help_hint(app).c_str());
         return 2;
     }
     try {

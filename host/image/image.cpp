@@ -77,19 +77,24 @@ void write_image(const Image& image, const std::filesystem::path& file, Compress
                  ImageWriteTimes* times)
 {
     check_output_path(file, "output");
-    const bool exr = lower_extension(file) == ".exr";
-    const auto start = std::chrono::steady_clock::now();
-    const EncodedFile bytes = exr ? encode_exr(image, compression) : encode_png(image, compression);
-    const auto encoded = std::chrono::steady_clock::now();
-    std::filesystem::path temporary = temporary_path_for(file);
+    const std::filesystem::path temporary = temporary_path_for(file);
     try {
-        write_file_bytes(bytes, temporary, file.string());
+        write_image_file(image, temporary, file.string(), compression, times);
     } catch (...) {
-        std::error_code ec;
-        std::filesystem::remove(temporary, ec);
+        discard_temporary(temporary);
         throw;
     }
     commit_file(temporary, file);
+}
+
+void write_image_file(const Image& image, const std::filesystem::path& temporary, const std::string& name,
+                      Compression compression, ImageWriteTimes* times)
+{
+    const bool exr = lower_extension(temporary) == ".exr";
+    const auto start = std::chrono::steady_clock::now();
+    const EncodedFile bytes = exr ? encode_exr(image, compression) : encode_png(image, compression);
+    const auto encoded = std::chrono::steady_clock::now();
+    write_file_bytes(bytes, temporary, name);
     if (times) {
         using Ms = std::chrono::duration<double, std::milli>;
         times->encode_ms = Ms(encoded - start).count();

@@ -45,6 +45,12 @@ struct ImageWriteTimes {
 void write_image(const Image& image, const std::filesystem::path& file, Compression compression,
                  ImageWriteTimes* times = nullptr);
 
+// Encodes `image` into `temporary` itself, a temporary file the caller renames into place
+// (host/common/output_files.h); the format follows its extension. `name` is the output as
+// the user named it, for messages. Throws InputError when the file cannot be written.
+void write_image_file(const Image& image, const std::filesystem::path& temporary, const std::string& name,
+                      Compression compression, ImageWriteTimes* times = nullptr);
+
 // The format an output file stores: Float for .exr, Rgba8 otherwise (.png).
 PixelFormat output_format(const std::filesystem::path& file);
 

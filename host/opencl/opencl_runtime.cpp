@@ -136,7 +136,7 @@ OpenClRuntime::OpenClRuntime(int index)
     if (index < 0)
         index = default_device(devices);
     if (index >= static_cast<int>(devices.size()))
-        throw input_error("--device: got ", index, ", expected a device number from 0 to ",
+        throw usage_error("--device: got \"", index, "\", expected a device number from 0 to ",
                           devices.size() - 1, " (see `clshade info`)");
     info_ = devices[index];
     const cl::Platform platform(info_.device.getInfo<CL_DEVICE_PLATFORM>());

@@ -78,6 +78,38 @@ CompareOutputs compare_outputs(const std::filesystem::path& output)
     return {folder / (stem + ".vertex" + output.extension().string()), folder / (stem + ".diff.png")};
 }
 
+RenderImageFiles claim_render_images(OutputFiles& outputs, const std::filesystem::path& output,
+                                     const std::string& option, bool comparing)
+{
+    RenderImageFiles files;
+    files.image = outputs.add(output, option);
+    if (comparing) {
+        const CompareOutputs extra = compare_outputs(output);
+        files.vertex = outputs.add(extra.vertex, option + " (compare mode's per-vertex image)");
+        files.diff = outputs.add(extra.diff, option + " (compare mode's difference image)");
+    }
+    return files;
+}
+
+ImageWriteTimes write_render_images(const OutputFiles& outputs, const RenderImageFiles& files, const Image& image,
+                                    const CompareImages* compare, Compression compression)
+{
+    std::vector<std::pair<const Image*, std::filesystem::path>> images = {{&image, files.image}};
+    if (!files.vertex.empty()) {
+        CLS_CHECK(compare != nullptr);
+        images.push_back({&compare->vertex, files.vertex});
+        images.push_back({&compare->diff, files.diff});
+    }
+    ImageWriteTimes total;
+    for (const auto& [picture, temporary] : images) {
+        ImageWriteTimes t;
+        write_image_file(*picture, temporary, outputs.describe(temporary), compression, &t);
+        total.encode_ms += t.encode_ms;
+        total.write_ms += t.write_ms;
+    }
+    return total;
+}
+
 nlohmann::json RenderReport::to_json() const
 {
     nlohmann::json j = {{"width", width},

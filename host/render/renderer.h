@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/common/output_files.h"
+
 #include "host/gbuffer/gbuffer.h"
 #include "host/image/image.h"
 #include "host/image/image_diff.h"
@@ -110,6 +112,20 @@ struct CompareOutputs {
     std::filesystem::path vertex, diff;
 };
 CompareOutputs compare_outputs(const std::filesystem::path& output);
+
+// The temporaries of the images a render writes (host/common/output_files.h): OUT, and in
+// compare mode its two extra images.
+struct RenderImageFiles {
+    std::filesystem::path image, vertex, diff; // vertex and diff empty unless comparing
+};
+// Claims OUT (given by `option`) and, when `comparing`, compare_outputs(OUT) in `outputs`.
+RenderImageFiles claim_render_images(OutputFiles& outputs, const std::filesystem::path& output,
+                                     const std::string& option, bool comparing);
+// Writes `image` and, with files.vertex set, compare's two images into the claimed files;
+// returns the encoding and writing times added up. Messages name the outputs as `outputs`
+// describes them.
+ImageWriteTimes write_render_images(const OutputFiles& outputs, const RenderImageFiles& files, const Image& image,
+                                    const CompareImages* compare, Compression compression);
 
 class Renderer {
 public:

@@ -133,15 +133,22 @@ json apply_overrides(const json& document, const json& set, const std::string& w
     return out;
 }
 
-void add_override(json& set, const std::string& assignment, const std::string& option)
+json parse_override(const std::string& assignment, const std::string& option)
 {
     const size_t eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0)
         throw input_error(option, ": got \"", assignment, "\", expected KEY=VALUE such as image.width=320 "
                           "or /lights/0/position=[1,2,3,1]");
-    const std::string value = assignment.substr(eq + 1);
-    json parsed = json::parse(value, nullptr, /*allow_exceptions=*/false);
-    set[assignment.substr(0, eq)] = parsed.is_discarded() ? json(value) : parsed;
+    const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+    try {
+        override_path(key);
+    } catch (const InputError& e) {
+        throw input_error(option, ": ", e.what());
+    }
+    const json parsed = json::parse(value, nullptr, /*allow_exceptions=*/false);
+    if (parsed.is_discarded())
+        return {{key, value}};
+    return {{key, parse_json_text(value, option + " " + key)}}; // refuses keys given twice
 }
 
 } // namespace clshade

@@ -25,9 +25,10 @@ std::vector<std::string> override_path(const std::string& key);
 nlohmann::json apply_overrides(const nlohmann::json& document, const nlohmann::json& set,
                                const std::string& where);
 
-// Parses a command line's "KEY=VALUE" (--set): the key as above, the value as JSON, or as
-// a JSON string when it is not JSON ("shading.mode=vertex"). Adds it to the object `set`;
-// throws InputError naming `option` when there is no "=" or the key is empty.
-void add_override(nlohmann::json& set, const std::string& assignment, const std::string& option);
+// Parses a command line's "KEY=VALUE" (--set) into a one-key object of overrides: the key
+// as above (checked), the value as JSON (keys given twice refused), or as a JSON string when
+// it is not JSON ("shading.mode=vertex"). Throws InputError naming `option` when there is no
+// "=", the key is malformed or the value's JSON repeats a key.
+nlohmann::json parse_override(const std::string& assignment, const std::string& option);
 
 } // namespace clshade
