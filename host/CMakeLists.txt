@@ -121,6 +121,8 @@ add_custom_target(clshade_version
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 add_executable(clshade cli/main.cpp cli/commands.cpp cli/feedback.cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 add_dependencies(clshade clshade_version)
+# main.cpp (CLI11's templates) and the subcommands compile side by side, not as one unit.
+set_source_files_properties(cli/commands.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(clshade PRIVATE clshade_engine CLI11::CLI11 clshade_warnings)
 
 # `cmake --install build --prefix PREFIX`: PREFIX/bin/clshade and the module it loads,
