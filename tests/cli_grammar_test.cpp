@@ -15,13 +15,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The tiny cow scene and a job file of one job rendering it.
 fs::path grammar_work()
 {
-    const fs::path work = test::temp_dir() / "work";
-    fs::create_directories(work);
-    test::write_file(work / "scene.json",
-                     R"({"image": {"width": 32, "height": 24, "background": [0, 0, 0, 0]}, "objects": [{"mesh": ")" +
-                         (test::source_dir() / "meshes/spot.obj").string() + R"("}]})");
+    const fs::path work = test::tiny_spot_work();
     test::write_file(work / "jobs.json", R"({"scene": "scene.json", "jobs": [{"output": "a.png"}]})");
     return work;
 }

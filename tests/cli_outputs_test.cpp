@@ -20,16 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A 32x24 render of the shipped cow.
-fs::path outputs_work()
-{
-    const fs::path work = test::temp_dir() / "work";
-    fs::create_directories(work);
-    test::write_file(work / "scene.json",
-                     R"({"image": {"width": 32, "height": 24}, "objects": [{"mesh": ")" +
-                         (test::source_dir() / "meshes/spot.obj").string() + R"("}]})");
-    return work;
-}
+fs::path outputs_work() { return test::tiny_spot_work(); }
 
 std::set<std::string> files_in(const fs::path& dir)
 {

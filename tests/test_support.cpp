@@ -162,6 +162,16 @@ int clshade_in(const std::filesystem::path& work, const std::string& args, std::
     return run_command("cd '" + work.string() + "' && " + env + " '" + clshade_binary() + "' " + args, output);
 }
 
+std::filesystem::path tiny_spot_work()
+{
+    const std::filesystem::path work = temp_dir() / "work";
+    std::filesystem::create_directories(work);
+    write_file(work / "scene.json", R"({"image": {"width": 32, "height": 24, "background": [0, 0, 0, 0]},
+                                        "objects": [{"mesh": ")" + (source_dir() / "meshes/spot.obj").string() +
+                                        R"("}]})");
+    return work;
+}
+
 CliStreams clshade_streams(const std::filesystem::path& work, const std::string& args, const std::string& env)
 {
     const std::filesystem::path err = work.parent_path() / "stderr.txt";

@@ -59,6 +59,10 @@ struct CliStreams {
 };
 CliStreams clshade_streams(const std::filesystem::path& work, const std::string& args, const std::string& env = "");
 
+// A folder "work" in temp_dir() holding scene.json: the shipped cow (meshes/spot.obj) at
+// 32x24 on a transparent black background, with the default light and material.
+std::filesystem::path tiny_spot_work();
+
 // `clshade ARGUMENTS` run from the current folder: its exit status and its stdout + stderr.
 struct CliRun {
     int status;
