@@ -55,6 +55,8 @@ const NotRun kNotRun[] = {
     {"docs/startup.md", "PROCESS_BENCH_RUNS=9 sh bench/process_bench.sh build/host/clshade build/bench/glref/clshade-glref",
      "benchmarks of whole processes, with a mesh outside the repository (the Stanford bunny)"},
     {"docs/encoders.md", "build/bench/clshade-bench --only encode --runs 7", "a benchmark (timings)"},
+    {"docs/startup.md", "sh bench/texture_asset.sh build/host/clshade /tmp/clshade-texture-asset 5",
+     "a benchmark: generates 23 textures of 1024x1024 (about 25 s) and times renders of them"},
     {"docs/batch.md", "sh bench/batch_bench.sh build/host/clshade ../shared/meshes/stanford-bunny.obj",
      "a benchmark, with a mesh outside the repository (the Stanford bunny)"},
     {"docs/surface-mapping.md", "cmake --build build -j2 --target clshade make_mapping_assets",

@@ -428,6 +428,16 @@ void write_image_file(const std::filesystem::path& file, int w, int h, int chann
     ASSERT_TRUE(out->close());
 }
 
+// Every texel's four channels as the kernels read them, in texel order.
+std::vector<float> texel_values(const TextureImage& t)
+{
+    std::vector<float> out;
+    for (size_t i = 0; i < static_cast<size_t>(t.width) * t.height; ++i)
+        for (int c = 0; c < 4; ++c)
+            out.push_back(t.value(i, c));
+    return out;
+}
+
 TEST(TextureLoading, EightBitRgbExpandsToRgbaWithRowsFlipped)
 {
     const auto dir = test::temp_dir();
@@ -440,12 +450,16 @@ TEST(TextureLoading, EightBitRgbExpandsToRgbaWithRowsFlipped)
         ASSERT_EQ(t.width, 2);
         ASSERT_EQ(t.height, 2);
         // Texture row 0 is the file's bottom row: UV (0, 0) is the bottom-left.
-        EXPECT_EQ(std::vector<float>(t.rgba.begin(), t.rgba.begin() + 8),
+        const std::vector<float> v = texel_values(t);
+        EXPECT_EQ(std::vector<float>(v.begin(), v.begin() + 8),
                   (std::vector<float>{0, 0, 1, 1, 51 / 255.0f, 102 / 255.0f, 153 / 255.0f, 1}))
             << ext;
-        EXPECT_EQ(std::vector<float>(t.rgba.begin() + 8, t.rgba.end()),
-                  (std::vector<float>{1, 0, 0, 1, 0, 1, 0, 1}))
-            << ext;
+        EXPECT_EQ(std::vector<float>(v.begin() + 8, v.end()), (std::vector<float>{1, 0, 0, 1, 0, 1, 0, 1})) << ext;
+        // Held as the file's bytes, 4 a texel: (51, 102, 153, 255) with R lowest.
+        EXPECT_TRUE(t.eight_bit);
+        EXPECT_TRUE(t.rgba.empty());
+        ASSERT_EQ(t.rgba8.size(), 4u);
+        EXPECT_EQ(t.rgba8[1], 0xFF996633u) << ext;
     }
 }
 
@@ -453,20 +467,23 @@ TEST(TextureLoading, GreyGreyAlphaRgbaJpegAndExr)
 {
     const auto dir = test::temp_dir();
     write_image_file(dir / "grey.png", 1, 1, 1, OIIO::TypeDesc::UINT8, std::vector<uint8_t>{128});
-    EXPECT_EQ(load_texture(dir / "grey.png", "t").rgba, (std::vector<float>{128 / 255.0f, 128 / 255.0f, 128 / 255.0f, 1}));
+    EXPECT_EQ(texel_values(load_texture(dir / "grey.png", "t")), (std::vector<float>{128 / 255.0f, 128 / 255.0f, 128 / 255.0f, 1}));
     write_image_file(dir / "ga.png", 1, 1, 2, OIIO::TypeDesc::UINT8, std::vector<uint8_t>{255, 0});
-    EXPECT_EQ(load_texture(dir / "ga.png", "t").rgba, (std::vector<float>{1, 1, 1, 0}));
+    EXPECT_EQ(texel_values(load_texture(dir / "ga.png", "t")), (std::vector<float>{1, 1, 1, 0}));
     write_image_file(dir / "rgba.png", 1, 1, 4, OIIO::TypeDesc::UINT8, std::vector<uint8_t>{1, 2, 3, 4});
-    EXPECT_EQ(load_texture(dir / "rgba.png", "t").rgba,
+    EXPECT_EQ(texel_values(load_texture(dir / "rgba.png", "t")),
               (std::vector<float>{1 / 255.0f, 2 / 255.0f, 3 / 255.0f, 4 / 255.0f}));
     write_image_file(dir / "hdr.exr", 1, 1, 3, OIIO::TypeDesc::FLOAT, std::vector<float>{2.5f, -0.25f, 0.125f});
-    EXPECT_EQ(load_texture(dir / "hdr.exr", "t").rgba, (std::vector<float>{2.5f, -0.25f, 0.125f, 1}));
+    const TextureImage hdr = load_texture(dir / "hdr.exr", "t");
+    EXPECT_EQ(hdr.rgba, (std::vector<float>{2.5f, -0.25f, 0.125f, 1})) << "float files stay float";
+    EXPECT_TRUE(hdr.rgba8.empty());
+    EXPECT_FALSE(hdr.eight_bit);
     // JPEG is lossy: a flat colour comes back within a couple of steps.
     write_image_file(dir / "flat.jpg", 8, 8, 3, OIIO::TypeDesc::UINT8, std::vector<uint8_t>(8 * 8 * 3, 200));
     TextureImage j = load_texture(dir / "flat.jpg", "t");
     ASSERT_EQ(j.width, 8);
-    EXPECT_NEAR(j.rgba[0], 200 / 255.0, 2.5 / 255);
-    EXPECT_EQ(j.rgba[3], 1.0f);
+    EXPECT_NEAR(j.value(0, 0), 200 / 255.0, 2.5 / 255);
+    EXPECT_EQ(j.value(0, 3), 1.0f);
 }
 
 std::string texture_load_error(const std::filesystem::path& file)

@@ -1,7 +1,10 @@
-// Fork-join helpers for the host passes that split an image into bands of rows.
+// Fork-join helpers for the host passes that split an image into bands of rows, or a list
+// of independent items (a scene's texture files) among the cores.
 #pragma once
 
 #include <algorithm>
+#include <atomic>
+#include <cstddef>
 #include <exception>
 #include <thread>
 #include <vector>
@@ -30,6 +33,29 @@ void run_parallel(int threads, Work work)
     guarded(0);
     for (auto& thread : pool)
         thread.join();
+    for (auto& e : errors)
+        if (e)
+            std::rethrow_exception(e);
+}
+
+// Runs work(i) for every i in [0, count), the items taken in turn by up to worker_threads()
+// threads, and waits for all. When items throw, the exception of the lowest i is rethrown
+// (the one a loop in order would have met first), whatever the timing.
+template <typename Work>
+void for_each_in_parallel(size_t count, Work work)
+{
+    std::vector<std::exception_ptr> errors(count);
+    std::atomic<size_t> next{0};
+    run_parallel(static_cast<int>(std::min<size_t>(static_cast<size_t>(worker_threads()), std::max<size_t>(count, 1))),
+                 [&](int) {
+                     for (size_t i = next++; i < count; i = next++) {
+                         try {
+                             work(i);
+                         } catch (...) {
+                             errors[i] = std::current_exception();
+                         }
+                     }
+                 });
     for (auto& e : errors)
         if (e)
             std::rethrow_exception(e);

@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "host/common/errors.h"
+#include "host/common/parallel.h"
 #include "host/image/oiio_module.h"
 #include "host/image/rgba8.h"
 
@@ -70,15 +71,21 @@ std::shared_ptr<const SceneTextures> bind_textures(const Scene& scene, const Ima
             {m.uses_mapping() ? &m.normal_map : &kNoMap, "normal_map"},
             {m.uses_mapping() ? &m.height_map : &kNoMap, "height_map"}};
         for (const auto& [file, field] : maps)
-            if (!file->empty() && index_of(*file) == images.size()) {
-                const std::string who = material_field(scene, i, field);
-                images.push_back({*file, who, source(*file, who)});
-            }
+            if (!file->empty() && index_of(*file) == images.size())
+                images.push_back({*file, material_field(scene, i, field), {}});
     }
+    // Each file once, decoded on every core (decoding is most of a textured scene's wait); a
+    // bad file is reported as the first in the materials' order, whatever the timing.
+    for_each_in_parallel(images.size(), [&](size_t k) { images[k].image = source(images[k].file, images[k].who); });
     bool eight_bit = true;
     for (const Loaded& l : images)
         eight_bit = eight_bit && l.image.eight_bit;
     auto t = std::make_shared<SceneTextures>(eight_bit);
+    size_t texels = 0; // the buffer is sized once: growing it would copy every image placed
+    for (const Loaded& l : images)
+        texels += static_cast<size_t>(l.image.width) * l.image.height;
+    if (texels <= kMaxSceneTexels)
+        eight_bit ? t->texels8.reserve(texels) : t->texels.reserve(texels * 4);
     std::vector<ClsTextureBinding> placed;
     for (Loaded& l : images) {
         placed.push_back(t->add(l.image, l.who));
@@ -154,32 +161,40 @@ TextureImage load_texture(const std::filesystem::path& file, const std::string& 
         throw input_error(who, ": \"", name, "\": cannot read the image: ", read.error);
     const int w = file_pixels.width, h = file_pixels.height, nc = file_pixels.channels;
     const size_t pixels = static_cast<size_t>(w) * h;
-    // 8-bit images convert as OpenGL's unsigned normalised bytes, value / 255 in float.
-    const bool bytes = file_pixels.eight_bit;
-    std::vector<float> source = std::move(file_pixels.floats);
-    if (bytes) {
-        source.resize(pixels * nc);
-        for (size_t i = 0; i < source.size(); ++i)
-            source[i] = static_cast<float>(file_pixels.bytes[i]) / 255.0f;
-    }
-
     TextureImage t;
     t.width = w;
     t.height = h;
-    t.eight_bit = bytes;
+    t.eight_bit = file_pixels.eight_bit;
+    // OpenImageIO gives the top row first; texture row 0 is the bottom one. Grey, grey +
+    // alpha and RGB expand as OpenGL does.
+    const auto expand = [nc](const auto* p, auto one, auto* q) {
+        const bool rgb = nc >= 3;
+        q[0] = p[0];
+        q[1] = rgb ? p[1] : p[0];
+        q[2] = rgb ? p[2] : p[0];
+        q[3] = nc == 2 ? p[1] : nc >= 4 ? p[3] : one;
+    };
+    if (t.eight_bit) {
+        // The bytes as they are: an OpenGL RGBA8 texture reads byte / 255.
+        t.rgba8.resize(pixels);
+        for (int y = 0; y < h; ++y) {
+            const uint8_t* row = &file_pixels.bytes[static_cast<size_t>(h - 1 - y) * w * nc];
+            uint32_t* out = &t.rgba8[static_cast<size_t>(y) * w];
+            for (int x = 0; x < w; ++x) {
+                uint8_t q[4];
+                expand(row + static_cast<size_t>(x) * nc, uint8_t(255), q);
+                out[x] = q[0] | (uint32_t(q[1]) << 8) | (uint32_t(q[2]) << 16) | (uint32_t(q[3]) << 24);
+            }
+        }
+        return t;
+    }
     t.rgba.resize(pixels * 4);
     for (int y = 0; y < h; ++y) {
-        // OpenImageIO gives the top row first; texture row 0 is the bottom one.
-        const float* row = &source[static_cast<size_t>(h - 1 - y) * w * nc];
+        const float* row = &file_pixels.floats[static_cast<size_t>(h - 1 - y) * w * nc];
         float* out = &t.rgba[static_cast<size_t>(y) * w * 4];
         for (int x = 0; x < w; ++x) {
-            const float* p = row + static_cast<size_t>(x) * nc;
             float* q = out + static_cast<size_t>(x) * 4;
-            const bool rgb = nc >= 3;
-            q[0] = p[0];
-            q[1] = rgb ? p[1] : p[0];
-            q[2] = rgb ? p[2] : p[0];
-            q[3] = nc == 2 ? p[1] : nc >= 4 ? p[3] : 1.0f;
+            expand(row + static_cast<size_t>(x) * nc, 1.0f, q);
             for (int c = 0; c < 4; ++c)
                 if (!std::isfinite(q[c]))
                     throw input_error(who, ": \"", name, "\": texel (", x, ", ", h - 1 - y,
@@ -191,19 +206,25 @@ TextureImage load_texture(const std::filesystem::path& file, const std::string& 
 
 ClsTextureBinding SceneTextures::add(const TextureImage& image, const std::string& who)
 {
-    CLS_CHECK(image.width > 0 && image.height > 0 &&
-              image.rgba.size() == static_cast<size_t>(image.width) * image.height * 4);
+    const size_t count = static_cast<size_t>(image.width) * image.height;
+    CLS_CHECK(image.width > 0 && image.height > 0);
+    CLS_CHECK(image.rgba8.empty() ? image.rgba.size() == count * 4 : image.eight_bit && image.rgba8.size() == count);
     CLS_CHECK(!rgba8 || image.eight_bit);
     const size_t first = rgba8 ? texels8.size() : texels.size() / 4;
-    const size_t count = static_cast<size_t>(image.width) * image.height;
     if (first + count > kMaxSceneTexels)
         throw input_error(who, ": the scene's textures would hold ", first + count,
                           " texels, expected at most ", kMaxSceneTexels);
-    if (rgba8) {
+    if (rgba8 && !image.rgba8.empty()) {
+        texels8.insert(texels8.end(), image.rgba8.begin(), image.rgba8.end());
+    } else if (rgba8) {
         texels8.reserve(first + count);
-        for (size_t i = 0; i < count; ++i) {
+        for (size_t i = 0; i < count; ++i)
             texels8.push_back(pack_rgba8(&image.rgba[4 * i])); // exact: eight_bit texels are byte / 255
-        }
+    } else if (!image.rgba8.empty()) {
+        texels.reserve(texels.size() + count * 4);
+        for (size_t i = 0; i < count; ++i)
+            for (int c = 0; c < 4; ++c)
+                texels.push_back(image.value(i, c));
     } else {
         texels.insert(texels.end(), image.rgba.begin(), image.rgba.end());
     }

@@ -34,13 +34,22 @@ static_assert(sizeof(ClsMaterialMapping) == 64, "ClsMaterialMapping must match t
 inline constexpr int kMaxTextureSide = 16384;
 inline constexpr size_t kMaxSceneTexels = size_t(1) << 28;
 
-// One image as an RGBA float texture; texel (x, y) at rgba[4 * (y * width + x)], row 0
-// at the bottom (v = 0). eight_bit: every value is a byte / 255 (an 8-bit file), so the
-// image can be stored as RGBA8 without loss.
+// One image as an RGBA texture; texel (x, y) is number y * width + x, row 0 at the bottom
+// (v = 0). An image read from an 8-bit file keeps its bytes, in rgba8 (R in the lowest byte,
+// 4 bytes a texel); any other has float RGBA in rgba (4 floats a texel). eight_bit: every
+// value is a byte / 255, so the image can be stored as RGBA8 without loss; such an image may
+// give its texels in either form (images made in memory use rgba).
 struct TextureImage {
     int width = 0, height = 0;
     std::vector<float> rgba;
+    std::vector<uint32_t> rgba8;
     bool eight_bit = false;
+
+    // Channel c (0 to 3) of texel i, as the kernels read it: a byte of rgba8 is byte / 255.
+    float value(size_t i, int c) const
+    {
+        return rgba8.empty() ? rgba[4 * i + c] : static_cast<float>((rgba8[i] >> (8 * c)) & 0xFF) / 255.0f;
+    }
 };
 
 // Loads `file` as a texture. `who` names its user for messages, e.g.
