@@ -17,6 +17,7 @@
 # loading before main().
 
 add_library(clshade_model STATIC
+  common/file_cache.cpp
   common/output_files.cpp
   common/process_clock.cpp
   gbuffer/exr_header.cpp

@@ -68,9 +68,9 @@ TEST(ProgramCache, DamagedFilesAreMisses)
     const std::string whole = test::read_file(cache.entry(key));
     ASSERT_FALSE(whole.empty());
     for (const std::string& damaged :
-         {whole.substr(0, whole.size() - 1), whole + "x", std::string(), std::string("clshade program 1 9999999999"),
-          "clshade program 2" + whole.substr(17), flip_last(whole),
-          "clshade program 1 " + std::to_string(key.size()) + " 1152921504606846976 0\n" + key}) {
+         {whole.substr(0, whole.size() - 1), whole + "x", std::string(), std::string(ProgramCache::kMagic) + " 9999999999",
+          "clshade program 9" + whole.substr(17), flip_last(whole),
+          std::string(ProgramCache::kMagic) + " " + std::to_string(key.size()) + " 1152921504606846976 0\n" + key}) {
         test::write_file(cache.entry(key), damaged);
         EXPECT_FALSE(cache.find(key)) << damaged.size() << " bytes";
     }

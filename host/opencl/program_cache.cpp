@@ -1,60 +1,11 @@
 #include "host/opencl/program_cache.h"
 
-#include <algorithm>
-#include <atomic>
-#include <cctype>
-#include <chrono>
-#include <cstdint>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <fstream>
-#include <sstream>
-
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include "host/common/fnv1a.h"
-
 namespace clshade {
-namespace {
-
-constexpr const char* kMagic = "clshade program 1";
-
-// A temporary file this old is one that a killed process left.
-constexpr auto kStaleTemporary = std::chrono::hours(1);
-
-// An entry's file name: 16 hex digits and ".bin" (ProgramCache::entry).
-bool is_entry_name(const std::string& name)
-{
-    return name.size() == 20 && name.compare(16, 4, ".bin") == 0 &&
-           std::all_of(name.begin(), name.begin() + 16, [](char c) { return std::isxdigit(c) != 0; });
-}
-
-// A temporary file's name: an entry's name and ".tmp.HOST.PID.SERIAL" (ProgramCache::store).
-bool is_temporary_name(const std::string& name)
-{
-    return name.size() > 25 && name.compare(20, 5, ".tmp.") == 0 && is_entry_name(name.substr(0, 20));
-}
-
-} // namespace
 
 ProgramCache::ProgramCache()
 {
-    std::filesystem::path top;
-    if (const char* dir = std::getenv("CLSHADE_CACHE_DIR"); dir && *dir) {
-        if (std::strcmp(dir, "off") == 0)
-            return;
-        top = dir;
-    } else if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
-        top = std::filesystem::path(xdg) / "clshade";
-    } else if (const char* home = std::getenv("HOME"); home && *home) {
-        top = std::filesystem::path(home) / ".cache" / "clshade";
-    } else {
-        return;
-    }
-    folder_ = top / "programs";
+    if (const std::filesystem::path root = cache_root(); !root.empty())
+        files_ = FileCache(root / "programs", kMagic, kMaxBytes);
 }
 
 std::string ProgramCache::key(const std::string& driver, const std::string& options, const std::string& source)
@@ -64,124 +15,6 @@ std::string ProgramCache::key(const std::string& driver, const std::string& opti
     k += "driver: " + driver + "\noptions: " + options + "\nsource bytes: " + std::to_string(source.size()) + "\n";
     k += source;
     return k;
-}
-
-std::filesystem::path ProgramCache::entry(const std::string& key) const
-{
-    char name[32];
-    std::snprintf(name, sizeof name, "%016llx.bin", static_cast<unsigned long long>(fnv1a(key)));
-    return folder_ / name;
-}
-
-std::optional<std::vector<unsigned char>> ProgramCache::find(const std::string& key) const
-{
-    if (!on())
-        return std::nullopt;
-    const std::filesystem::path file = entry(key);
-    std::error_code ec;
-    const uintmax_t file_bytes = std::filesystem::file_size(file, ec);
-    std::ifstream in(file, std::ios::binary);
-    std::string header;
-    if (ec || !in || !std::getline(in, header) || header.size() > 128)
-        return std::nullopt;
-    std::istringstream fields(header.substr(std::min(header.size(), std::strlen(kMagic))));
-    size_t key_bytes = 0, binary_bytes = 0;
-    uint64_t checksum = 0;
-    // The sizes must add up to the file's before anything is allocated for them.
-    if (header.rfind(kMagic, 0) != 0 || !(fields >> key_bytes >> binary_bytes >> checksum) ||
-        key_bytes != key.size() || binary_bytes > file_bytes ||
-        header.size() + 1 + key_bytes + binary_bytes != file_bytes)
-        return std::nullopt;
-    std::string stored(key_bytes, '\0');
-    std::vector<unsigned char> binary(binary_bytes);
-    if (!in.read(stored.data(), static_cast<std::streamsize>(key_bytes)) || stored != key ||
-        !in.read(reinterpret_cast<char*>(binary.data()), static_cast<std::streamsize>(binary_bytes)) ||
-        in.peek() != std::char_traits<char>::eof() || binary.empty() || fnv1a(binary) != checksum)
-        return std::nullopt;
-    // The modification time marks the entry as used now: trim() removes the least recently
-    // used first. UTIME_NOW needs only write access to the file (another user's entry in a
-    // shared folder it may write); where it has none, the entry keeps its time.
-    const timespec times[2] = {{0, UTIME_OMIT}, {0, UTIME_NOW}};
-    utimensat(AT_FDCWD, file.c_str(), times, 0);
-    return binary;
-}
-
-bool ProgramCache::store(const std::string& key, const std::vector<unsigned char>& binary) const
-{
-    if (!on() || binary.empty())
-        return false;
-    static std::atomic<unsigned> serial{0};
-    std::error_code ec;
-    std::filesystem::create_directories(folder_, ec);
-    const std::filesystem::path file = entry(key);
-    std::filesystem::path temporary = file;
-    // Unique among the processes of every machine sharing the folder (a home on NFS).
-    char host[256] = "host";
-    gethostname(host, sizeof host - 1);
-    temporary += ".tmp." + std::string(host) + "." + std::to_string(getpid()) + "." + std::to_string(serial++);
-    {
-        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        out << kMagic << ' ' << key.size() << ' ' << binary.size() << ' ' << fnv1a(binary) << '\n';
-        out.write(key.data(), static_cast<std::streamsize>(key.size()));
-        out.write(reinterpret_cast<const char*>(binary.data()), static_cast<std::streamsize>(binary.size()));
-        out.close();
-        if (!out) {
-            std::filesystem::remove(temporary, ec);
-            return false;
-        }
-    }
-    std::filesystem::rename(temporary, file, ec);
-    if (ec) {
-        std::filesystem::remove(temporary, ec);
-        return false;
-    }
-    trim(file);
-    return true;
-}
-
-void ProgramCache::trim(const std::filesystem::path& keep) const
-{
-    struct Entry {
-        std::filesystem::file_time_type used;
-        uintmax_t bytes;
-        std::filesystem::path file;
-    };
-    std::vector<Entry> entries;
-    uintmax_t total = 0;
-    const auto now = std::filesystem::file_time_type::clock::now();
-    std::error_code ec;
-    for (auto it = std::filesystem::directory_iterator(folder_, ec); !ec && it != std::filesystem::directory_iterator();
-         it.increment(ec)) {
-        const std::filesystem::path& path = it->path();
-        const std::string name = path.filename().string();
-        const bool entry = is_entry_name(name), temporary = is_temporary_name(name);
-        if (!entry && !temporary)
-            continue; // not the cache's
-        std::error_code stat_ec;
-        const auto used = std::filesystem::last_write_time(path, stat_ec);
-        if (stat_ec)
-            continue; // gone meanwhile
-        if (temporary) {
-            if (now - used > kStaleTemporary)
-                std::filesystem::remove(path, stat_ec);
-            continue;
-        }
-        const uintmax_t bytes = std::filesystem::file_size(path, stat_ec);
-        if (stat_ec)
-            continue;
-        total += bytes;
-        if (path != keep)
-            entries.push_back({used, bytes, path});
-    }
-    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.used < b.used; });
-    for (const Entry& e : entries) {
-        if (total <= max_bytes_)
-            break;
-        std::error_code remove_ec;
-        std::filesystem::remove(e.file, remove_ec); // false without error: another process removed it
-        if (!remove_ec)
-            total -= e.bytes;
-    }
 }
 
 } // namespace clshade
