@@ -30,6 +30,9 @@ packages=(
   gnuplot-nox
   # tests/slurm/run_slurm_test.sh: a one-node Slurm (slurmctld, slurmd) with munge, and jq.
   slurm-wlm munge jq
+  # tests/oclgrind/run_oclgrind_test.sh: the kernels on Oclgrind, a simulated OpenCL device that
+  # checks every memory access, uninitialised values, data races and API use.
+  oclgrind
 )
 
 install_packages() {

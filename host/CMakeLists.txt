@@ -82,6 +82,7 @@ add_library(clshade_engine STATIC
   batch/batch_shard.cpp
   batch/batch_status.cpp
   batch/progress.cpp
+  opencl/device_options.cpp
   opencl/driver_cache.cpp
   opencl/kernel_sources.cpp
   opencl/opencl_runtime.cpp

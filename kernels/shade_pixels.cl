@@ -113,10 +113,16 @@ CLS_INLINE ClsSurfaceMaterial load_material(__global const ClsMaterial* material
     if (cls_any(ids != (CLS_UINTV)first)) {
         CLS_SCALAR v[17][CLS_LANES];
         for (int lane = 0; lane < CLS_LANES; ++lane) {
-            uint id = ((uint*)&ids)[lane];
-            __global const float* f = (__global const float*)&materials[id];
-            for (int k = 0; k < 17; ++k)
-                v[k][lane] = f[k];
+            /* By field: reading the record's 17 floats through a pointer to ke[0] would
+             * index ke past its 4 elements. */
+            __global const ClsMaterial* own = &materials[((uint*)&ids)[lane]];
+            for (int k = 0; k < 4; ++k) {
+                v[k][lane] = own->ke[k];
+                v[4 + k][lane] = own->ka[k];
+                v[8 + k][lane] = own->kd[k];
+                v[12 + k][lane] = own->ks[k];
+            }
+            v[16][lane] = own->shininess;
         }
 #define CLS_LANE_VECTOR(k) (*(CLS_REAL*)v[k])
         m.ke.r = CLS_LANE_VECTOR(0);

@@ -37,8 +37,10 @@
 #define cls_min(a, b) select((b), (a), (a) < (b))
 /* any() and all() of a comparison mask (lanes 0 or -1). PoCL 3.1's any and all test the
  * lanes one by one (about 50 instructions for 16 lanes); Clang's vector reductions give
- * one mask test (kortest). Other compilers use the built-ins. */
-#if defined(__clang__) && defined(__has_builtin)
+ * one mask test (kortest). Other compilers use the built-ins, and so do devices that
+ * cannot run the reductions' LLVM intrinsics (CLS_NO_VECTOR_REDUCE, set by the host:
+ * host/opencl/device_options.h). */
+#if defined(__clang__) && defined(__has_builtin) && !defined(CLS_NO_VECTOR_REDUCE)
 #if __has_builtin(__builtin_reduce_or)
 #define cls_any(m) (__builtin_reduce_or(m) != 0)
 #define cls_all(m) (__builtin_reduce_and(m) != 0)
@@ -578,7 +580,8 @@ CLS_INLINE void cls_point_light_terms(ClsColour* lit, const ClsSurface* s, const
 #ifdef CLS_NO_ATTENUATION
     CLS_REAL att = CLS_BROADCAST(1);
 #else
-    CLS_REAL att = cls_attenuation(d, light->attenuation[0], light->attenuation[1], light->attenuation[2], plain);
+    CLS_REAL att = cls_attenuation(d, (CLS_SCALAR)light->attenuation[0], (CLS_SCALAR)light->attenuation[1],
+                                   (CLS_SCALAR)light->attenuation[2], plain);
 #endif
 #ifndef CLS_NO_RANGE
     ok = ok & (d <= (CLS_SCALAR)light->attenuation[3]);

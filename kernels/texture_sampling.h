@@ -300,9 +300,11 @@ CLS_INLINE ClsColour cls_sample_lanes(__global const CLS_TEXEL_T* texels, const 
 CLS_INLINE ClsColour cls_sample_uniform(__global const CLS_TEXEL_T* texels, ClsTextureBinding b,
                                         CLS_REAL u, CLS_REAL v)
 {
-    const CLS_REAL one = (CLS_REAL)(1);
     if ((b.flags & CLS_TEX_PRESENT) == 0) {
-        ClsColour white = {one, one, one, one};
+        /* Assigned, not a constant initialiser: Clang would make that a program-scope
+         * constant, which Oclgrind 21.10 crashes on with --uninitialized. */
+        ClsColour white;
+        white.r = white.g = white.b = white.a = (CLS_REAL)(1);
         return white;
     }
     ClsSampler s;

@@ -47,9 +47,25 @@ std::string_view included_header(std::string_view line)
     return word ? header : std::string_view();
 }
 
+// Whether `line` closes or switches a conditional block (#else, #elif, #endif).
+bool ends_conditional_block(std::string_view line)
+{
+    const size_t hash = line.find_first_not_of(" \t");
+    if (hash == std::string_view::npos || line[hash] != '#')
+        return false;
+    const size_t word = line.find_first_not_of(" \t", hash + 1);
+    if (word == std::string_view::npos)
+        return false;
+    const std::string_view directive = line.substr(word);
+    return directive.rfind("endif", 0) == 0 || directive.rfind("else", 0) == 0 || directive.rfind("elif", 0) == 0;
+}
+
 // Appends kernels/`name` with each `#include "x.h"` line replaced by x.h's own expansion
 // between #line markers (headers that include headers nest; their include guards keep a
-// header included twice to one copy).
+// header included twice to one copy). The marker after a header lies inside the header's
+// conditional block where the include does (#ifdef CLS_TEXTURES ... #endif), and the
+// compiler skips it with the block; so every #else, #elif and #endif of the file is
+// followed by a marker too, and the lines after a skipped header keep their numbers.
 void append_expanded(std::string_view name, std::ostringstream& out)
 {
     std::istringstream in(read_kernel_file(name));
@@ -61,6 +77,8 @@ void append_expanded(std::string_view name, std::ostringstream& out)
         if (const std::string_view header = included_header(line); !header.empty()) {
             append_expanded(header, out);
             out << "\n#line " << number + 1 << " \"kernels/" << name << "\"\n";
+        } else if (ends_conditional_block(line) && line.find('\\') == std::string::npos) {
+            out << line << "\n#line " << number + 1 << " \"kernels/" << name << "\"\n";
         } else {
             out << line << '\n';
         }

@@ -125,6 +125,7 @@ OpenClRuntime::OpenClRuntime(int index)
         throw input_error("--device: got ", index, ", expected a device number from 0 to ",
                           devices.size() - 1, " (see `clshade info`)");
     info_ = devices[index];
+    options_ = clshade::device_options(info_.platform);
     const cl::Platform platform(info_.device.getInfo<CL_DEVICE_PLATFORM>());
     driver_ = info_.platform + " | " + platform.getInfo<CL_PLATFORM_VERSION>() + " | " + info_.name + " | " +
               info_.device.getInfo<CL_DEVICE_VERSION>() + " | " + info_.device.getInfo<CL_DRIVER_VERSION>() +
@@ -137,8 +138,9 @@ OpenClRuntime::OpenClRuntime(int index)
 }
 
 cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& kernel,
-                                 const std::string& options)
+                                 const std::string& variant_options)
 {
+    const std::string options = variant_options + options_.build;
     std::string key = file + "\n" + options;
     auto it = programs_.find(key);
     if (it == programs_.end()) {
@@ -158,6 +160,12 @@ cl::Kernel OpenClRuntime::kernel(const std::string& file, const std::string& ker
         it = programs_.emplace(key, *program).first;
     }
     return cl_call("creating a kernel", [&] { return cl::Kernel(it->second, kernel.c_str()); });
+}
+
+cl::Buffer OpenClRuntime::input_buffer(const void* data, size_t bytes)
+{
+    const cl_mem_flags host = options_.copy_inputs ? CL_MEM_COPY_HOST_PTR : CL_MEM_USE_HOST_PTR;
+    return cl::Buffer(context_, CL_MEM_READ_ONLY | host, bytes, const_cast<void*>(data));
 }
 
 std::optional<cl::Program> OpenClRuntime::from_binary(const std::string& cache_key, const std::string& options)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "host/opencl/engine_layer.h"
+#include "host/opencl/device_options.h"
 #include "host/opencl/program_cache.h"
 
 #define CL_HPP_ENABLE_EXCEPTIONS
@@ -58,10 +59,20 @@ public:
     cl::Context& context() { return context_; }
     cl::CommandQueue& queue() { return queue_; }
 
-    // The kernel `kernel` of kernels/`file` built with `options`. The program is built on
-    // first use and cached; a failed build throws DeviceError carrying the build log.
+    // The kernel `kernel` of kernels/`file` built with `options` and device_options().
+    // The program is built on first use and cached; a failed build throws DeviceError
+    // carrying the build log.
     cl::Kernel kernel(const std::string& file, const std::string& kernel,
                       const std::string& options);
+
+    // What this device adds to every program's options (host/opencl/device_options.h):
+    // "" on PoCL, " -DCLS_NO_VECTOR_REDUCE" on Oclgrind.
+    const std::string& device_options() const { return options_.build; }
+
+    // A read-only buffer of `bytes` at `data`, which must stay valid and unchanged until
+    // the commands that read it have finished: the host memory used in place (no copy on
+    // a CPU device), or a copy where the device asks for one (DeviceOptions::copy_inputs).
+    cl::Buffer input_buffer(const void* data, size_t bytes);
 
     // Milliseconds spent building programs so far, and how many were built.
     double build_ms() const { return build_ms_; }
@@ -85,6 +96,7 @@ private:
     cl::Program from_source(const std::string& file, const std::string& source, const std::string& options);
 
     DeviceInfo info_;
+    DeviceOptions options_;
     std::string driver_; // platform, device, versions: the program cache's key
     ProgramCache program_cache_;
     cl::Context context_;

@@ -7,12 +7,6 @@
 namespace clshade {
 namespace {
 
-// A read-only buffer over host memory, used in place.
-cl::Buffer in_place(cl::Context& context, const void* data, size_t bytes)
-{
-    return cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, bytes, const_cast<void*>(data));
-}
-
 // A read-only copy of a small array (at least one element: OpenCL buffers may not be empty).
 template <typename T>
 cl::Buffer copied(cl::Context& context, const std::vector<T>& v)
@@ -24,18 +18,18 @@ cl::Buffer copied(cl::Context& context, const std::vector<T>& v)
 }
 
 // A list used in place (a per-frame list: no copy), or a padded copy when empty.
-cl::Buffer in_place_or_padded(cl::Context& context, const std::vector<uint32_t>& v)
+cl::Buffer in_place_or_padded(OpenClRuntime& runtime, const std::vector<uint32_t>& v)
 {
-    return v.empty() ? copied(context, v) : in_place(context, v.data(), v.size() * sizeof(uint32_t));
+    return v.empty() ? copied(runtime.context(), v) : runtime.input_buffer(v.data(), v.size() * sizeof(uint32_t));
 }
 
 // The G-buffer's position, normal and material planes, in the kernels' order.
-void gbuffer_planes(cl::Context& context, const GBuffer& g, std::vector<cl::Buffer>& out)
+void gbuffer_planes(OpenClRuntime& runtime, const GBuffer& g, std::vector<cl::Buffer>& out)
 {
     const size_t plane = g.plane_size() * sizeof(float);
     for (const PlaneVector<float>* p : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz})
-        out.push_back(in_place(context, p->data(), plane));
-    out.push_back(in_place(context, g.material.data(), plane));
+        out.push_back(runtime.input_buffer(p->data(), plane));
+    out.push_back(runtime.input_buffer(g.material.data(), plane));
 }
 
 size_t global_size(size_t items, size_t local) { return (items + local - 1) / local * local; }
@@ -66,15 +60,15 @@ ShadePixelsLaunch::ShadePixelsLaunch(OpenClRuntime& runtime, cl::Kernel& kernel,
                                const_cast<ClsFrame*>(in.frame)));
     keep_.push_back(copied(ctx, *in.materials));
     keep_.push_back(copied(ctx, *in.lights));
-    gbuffer_planes(ctx, g, keep_);
-    keep_.push_back(in_place_or_padded(ctx, *in.chunks));
+    gbuffer_planes(runtime, g, keep_);
+    keep_.push_back(in_place_or_padded(runtime, *in.chunks));
     int arg = 0;
     for (cl::Buffer& b : keep_)
         kernel.setArg(arg++, b);
     kernel.setArg(arg++, static_cast<cl_uint>(chunk_count_));
-    keep_.push_back(in_place_or_padded(ctx, *in.tile_offsets));
+    keep_.push_back(in_place_or_padded(runtime, *in.tile_offsets));
     kernel.setArg(arg++, keep_.back());
-    keep_.push_back(in_place_or_padded(ctx, *in.tile_lights));
+    keep_.push_back(in_place_or_padded(runtime, *in.tile_lights));
     kernel.setArg(arg++, keep_.back());
     const cl_uint zero = 0;
     invalid_ = cl::Buffer(ctx, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, sizeof zero, const_cast<cl_uint*>(&zero));
@@ -86,21 +80,21 @@ ShadePixelsLaunch::ShadePixelsLaunch(OpenClRuntime& runtime, cl::Kernel& kernel,
     if (kernel_samples_textures(in.textures) || mapping) {
         // After the outputs: the G-buffer's u and v planes, the materials' bindings, the texels.
         const SceneTextures& t = *in.textures;
-        keep_.push_back(in_place(ctx, g.u.data(), plane));
+        keep_.push_back(runtime.input_buffer(g.u.data(), plane));
         kernel.setArg(arg++, keep_.back());
-        keep_.push_back(in_place(ctx, g.v.data(), plane));
+        keep_.push_back(runtime.input_buffer(g.v.data(), plane));
         kernel.setArg(arg++, keep_.back());
         keep_.push_back(copied(ctx, t.materials));
         kernel.setArg(arg++, keep_.back());
         const void* texels = t.rgba8 ? static_cast<const void*>(t.texels8.data()) : t.texels.data();
-        keep_.push_back(in_place(ctx, texels, t.bytes()));
+        keep_.push_back(runtime.input_buffer(texels, t.bytes()));
         kernel.setArg(arg++, keep_.back());
     }
     if (mapping) {
         // Surface mapping: the tangent planes and the materials' mappings.
         CLS_CHECK(g.has_tangents());
         for (const PlaneVector<float>* p : {&g.tx, &g.ty, &g.tz, &g.tw}) {
-            keep_.push_back(in_place(ctx, p->data(), plane));
+            keep_.push_back(runtime.input_buffer(p->data(), plane));
             kernel.setArg(arg++, keep_.back());
         }
         keep_.push_back(copied(ctx, in.textures->mappings));
@@ -128,8 +122,8 @@ double run_copy_gbuffer(OpenClRuntime& runtime, cl::Kernel& kernel, const GBuffe
 {
     cl::Context& ctx = runtime.context();
     std::vector<cl::Buffer> keep;
-    gbuffer_planes(ctx, g, keep);
-    keep.push_back(in_place(ctx, chunks.data(), chunks.size() * sizeof(uint32_t)));
+    gbuffer_planes(runtime, g, keep);
+    keep.push_back(runtime.input_buffer(chunks.data(), chunks.size() * sizeof(uint32_t)));
     int arg = 0;
     for (cl::Buffer& b : keep)
         kernel.setArg(arg++, b);

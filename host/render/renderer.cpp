@@ -79,7 +79,8 @@ nlohmann::json RenderReport::to_json() const
                         {"kernel_build_ms", kernel_build_ms},
                         {"kernel_cache", kernel_cache},
                         {"device", device},
-                        {"variant", variant}};
+                        {"variant", variant},
+                        {"device_options", device_options}};
     if (reference) {
         j["reference"] = clshade::to_json(*reference);
         j["reference_ms"] = reference_ms;
@@ -226,6 +227,7 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     report.width = scene.image.width;
     report.height = scene.image.height;
     report.device = runtime_.device().name;
+    report.device_options = runtime_.device_options();
 
     // Per-vertex shading reads each pixel's triangle and barycentrics (the same rasterizer).
     const ShadingMode mode = scene.shading.mode;
@@ -322,6 +324,7 @@ Image Renderer::shade_in_space(const GBuffer& gbuffer, const CoverageIndex* cove
     report.width = gbuffer.width;
     report.height = gbuffer.height;
     report.device = runtime_.device().name;
+    report.device_options = runtime_.device_options();
     ShadingInputs inputs = make_shading_inputs(scene, view);
     inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
     Image image = shade_gbuffer(gbuffer, coverage, inputs, request, report);

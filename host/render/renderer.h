@@ -71,6 +71,7 @@ struct RenderReport {
     double textures_ms = 0, meshes_ms = 0; // parts of load_ms (render only)
     std::string device;
     std::string variant;
+    std::string device_options; // what the device adds to the variant's build options
     std::optional<ErrorReport> reference; // with RenderRequest::reference
     ShadingMode mode = ShadingMode::Pixel;
     std::optional<VertexPathReport> vertex; // vertex and compare modes

@@ -151,7 +151,7 @@ VertexShadeStats VertexShader::shade_vertices(const std::vector<VertexObject>& o
         kernel.setArg(arg++, static_cast<cl_uint>(chunk_first_.size()));
         std::vector<cl::Buffer> keep;
         for (auto& plane : planes_) {
-            keep.push_back(wrap(plane.data(), padded * 4, CL_MEM_READ_ONLY));
+            keep.push_back(runtime_.input_buffer(plane.data(), padded * 4));
             kernel.setArg(arg++, keep.back());
         }
         std::vector<cl::Buffer> outputs;
@@ -307,7 +307,7 @@ void VertexShader::interpolate_in_kernel(const GBuffer& g, const RasterMesh& mes
         std::vector<cl::Buffer> keep;
         int arg = 0;
         auto input = [&](const void* data, size_t bytes) {
-            keep.push_back(wrap(data, bytes, CL_MEM_READ_ONLY));
+            keep.push_back(runtime_.input_buffer(data, bytes));
             kernel.setArg(arg++, keep.back());
         };
         input(g.triangle.data(), plane);
