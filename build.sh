@@ -5,7 +5,7 @@
 #   bash build.sh test   install what is missing, build, run the whole test suite: the unit,
 #                        kernel, CLI and OpenGL-agreement tests, the Slurm recipe on a real
 #                        Slurm on this machine, the same suite under AddressSanitizer +
-#                        UndefinedBehaviorSanitizer, and the fuzzers (a fixed number of runs
+#                        UndefinedBehaviorSanitizer, the kernels on Oclgrind, and the fuzzers (a fixed number of runs
 #                        from a fixed seed each: the same verdict on any machine)
 #   bash build.sh build  install and build only (build/host/clshade)
 #   bash build.sh bench  install, build and run the benchmark (see bench/README.md)
@@ -99,6 +99,9 @@ case "${1:-}" in
     slurm_report
     echo "build.sh: the Slurm test exited with status $slurm_status"
     [ "$slurm_status" = 0 ] || exit 1
+    echo "build.sh: the kernels on Oclgrind, checking every access (tests/oclgrind/run_oclgrind_test.sh)"
+    bash tests/oclgrind/run_oclgrind_test.sh
+    stage_done "the Oclgrind stage"
     echo "build.sh: fuzzers, CI mode (fuzz/run_fuzzers.sh: fixed seed and number of runs)"
     sh fuzz/run_fuzzers.sh
     stage_done "the fuzzers"

@@ -167,7 +167,7 @@ CLS_INLINE void cls_map_occlusion(__global const CLS_TEXEL_T* texels, const ClsL
 CLS_INLINE void cls_map_relief(__global const CLS_TEXEL_T* texels, const ClsLaneMapping* l, CLS_MASK on, CLS_REAL n,
                                CLS_REAL pu, CLS_REAL pv, CLS_REAL* u, CLS_REAL* v)
 {
-    const CLS_REAL one = (CLS_REAL)(1), zero = (CLS_REAL)(0);
+    const CLS_REAL one = (CLS_REAL)(1);
     CLS_MASK found = (CLS_MASK)(0);
     CLS_REAL hit = n;
     for (int k = 1; k <= CLS_MAPPING_MAX_LAYERS; ++k) {
@@ -279,10 +279,11 @@ CLS_INLINE void cls_map_set_normal(const ClsMapFrame* f, CLS_MASK on, CLS_REAL x
 CLS_INLINE void cls_map_perturb(__global const CLS_TEXEL_T* texels, const ClsLaneMapping* l, const ClsMapFrame* f,
                                 CLS_MASK mapped, CLS_REAL u, CLS_REAL v, ClsVec3* n)
 {
-    const CLS_REAL zero = (CLS_REAL)(0), one = (CLS_REAL)(1);
+    const CLS_REAL one = (CLS_REAL)(1);
     CLS_MASK perturbed = (CLS_MASK)(0);
 #ifdef CLS_MAP_NORMAL
     {
+        const CLS_REAL zero = (CLS_REAL)(0);
         const CLS_MASK on = mapped & ((l->technique == (CLS_REAL)(CLS_MAPPING_NORMAL)) |
                                       ((l->technique >= (CLS_REAL)(CLS_MAPPING_PARALLAX)) & (l->has_normal_map > zero)));
         if (cls_any(on)) {

@@ -53,7 +53,7 @@ foreach(tier ${CLSHADE_TEST_TIERS})
       endif()
     endif()
     # The tests share PoCL's kernel cache and clshade's program cache with every other
-    # run of this user (both keyed by everything a program depends on), so the sanitizer
+    # run of this user with the same CLSHADE_KERNEL_WARNINGS (both keyed by everything a program depends on), so the sanitizer
     # build's tests find the programs the release build's tests kept.
     if(tier STREQUAL "kernel")
       # The kernel tests run as two processes, GoogleTest's shards of the whole tier, not
@@ -65,10 +65,13 @@ foreach(tier ${CLSHADE_TEST_TIERS})
       foreach(shard 0 1)
         add_test(NAME KernelTier.Shard${shard}Of2 COMMAND kernel_tests)
         set_tests_properties(KernelTier.Shard${shard}Of2 PROPERTIES LABELS kernel COST 1000
-                             ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}")
+                             ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard};CLSHADE_KERNEL_WARNINGS=strict")
       endforeach()
     else()
-      gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier})
+      # Every kernel the tests build is built with -Werror and Clang's warning groups
+      # (host/opencl/device_options.h).
+      gtest_discover_tests(${tier}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tier}
+                           ENVIRONMENT CLSHADE_KERNEL_WARNINGS=strict)
     endif()
   endif()
 endforeach()
