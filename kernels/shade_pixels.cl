@@ -117,12 +117,12 @@ CLS_INLINE ClsSurfaceMaterial load_material(__global const ClsMaterial* material
              * index ke past its 4 elements. */
             __global const ClsMaterial* own = &materials[((uint*)&ids)[lane]];
             for (int k = 0; k < 4; ++k) {
-                v[k][lane] = own->ke[k];
-                v[4 + k][lane] = own->ka[k];
-                v[8 + k][lane] = own->kd[k];
-                v[12 + k][lane] = own->ks[k];
+                v[k][lane] = (CLS_SCALAR)own->ke[k];
+                v[4 + k][lane] = (CLS_SCALAR)own->ka[k];
+                v[8 + k][lane] = (CLS_SCALAR)own->kd[k];
+                v[12 + k][lane] = (CLS_SCALAR)own->ks[k];
             }
-            v[16][lane] = own->shininess;
+            v[16][lane] = (CLS_SCALAR)own->shininess;
         }
 #define CLS_LANE_VECTOR(k) (*(CLS_REAL*)v[k])
         m.ke.r = CLS_LANE_VECTOR(0);

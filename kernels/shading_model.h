@@ -200,7 +200,6 @@ CLS_INLINE CLS_REAL cls_fast_recip(CLS_REAL x)
  * overflow beyond 1.8e19), kept for the benchmarks. */
 CLS_INLINE ClsVec3 cls_normalize(ClsVec3 v, CLS_REAL* length, CLS_MASK* ok)
 {
-    CLS_REAL zero = CLS_BROADCAST(0);
 #ifdef CLS_NORMALIZE_NAIVE
     CLS_REAL len2 = cls_dot(v, v);
     CLS_REAL inv_len = rsqrt(len2);
@@ -209,11 +208,13 @@ CLS_INLINE ClsVec3 cls_normalize(ClsVec3 v, CLS_REAL* length, CLS_MASK* ok)
     ClsVec3 naive = {v.x * inv_len, v.y * inv_len, v.z * inv_len};
     return naive;
 #else
+    CLS_REAL zero = CLS_BROADCAST(0);
     CLS_REAL m = fmax(fabs(v.x), fmax(fabs(v.y), fabs(v.z)));
 #ifdef CLS_FLOAT_LANES
     CLS_MASK good = (m > 0.0f) & (m <= FLT_MAX);
-    /* Biased exponent of max(m, FLT_MIN), at most 253, so that 2^-e and 2^e are normal. */
-    CLS_MASK e = min((CLS_AS_INT(fmax(m, FLT_MIN)) >> 23) & 0xff, 253);
+    /* Biased exponent of max(m, FLT_MIN), at most 253, so that 2^-e and 2^e are normal.
+     * min of two vectors: Oclgrind 21.10's min(int16, int) returns wrong lanes. */
+    CLS_MASK e = min((CLS_AS_INT(fmax(m, FLT_MIN)) >> 23) & 0xff, (CLS_MASK)(253));
     CLS_REAL inv_s = CLS_AS_REAL((254 - e) << 23);
     CLS_REAL s = CLS_AS_REAL(e << 23);
     ClsVec3 u = {v.x * inv_s, v.y * inv_s, v.z * inv_s};
@@ -413,7 +414,8 @@ CLS_INLINE CLS_REAL cls_specular_power(ClsVec3 d, ClsVec3 v, CLS_REAL shininess)
 {
     CLS_REAL zero = CLS_BROADCAST(0);
     CLS_REAL one = CLS_BROADCAST(1);
-    (void)v; /* the naive form's */
+    (void)v;   /* the naive form's */
+    (void)one; /* all but the naive form's with CLS_NONZERO_SHININESS */
 #ifdef CLS_POWER_NAIVE
     ClsVec3 r = {d.x + v.x, d.y + v.y, d.z + v.z};
     CLS_REAL rv = cls_dot(r, v);

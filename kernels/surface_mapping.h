@@ -87,8 +87,8 @@ CLS_INLINE void cls_gather_mapping(__global const ClsMaterialMapping* mappings, 
         v[2][k] = (m->normal.flags & CLS_TEX_PRESENT) ? 1 : 0;
         v[3][k] = (CLS_SCALAR)m->layers;
         v[4][k] = (CLS_SCALAR)m->refinement;
-        v[5][k] = m->bump_multiplier;
-        v[6][k] = m->height_scale;
+        v[5][k] = (CLS_SCALAR)m->bump_multiplier;
+        v[6][k] = (CLS_SCALAR)m->height_scale;
         v[7][k] = (CLS_SCALAR)max(m->height.width, 1u);
         v[8][k] = (CLS_SCALAR)max(m->height.height, 1u);
     }
@@ -279,11 +279,10 @@ CLS_INLINE void cls_map_set_normal(const ClsMapFrame* f, CLS_MASK on, CLS_REAL x
 CLS_INLINE void cls_map_perturb(__global const CLS_TEXEL_T* texels, const ClsLaneMapping* l, const ClsMapFrame* f,
                                 CLS_MASK mapped, CLS_REAL u, CLS_REAL v, ClsVec3* n)
 {
-    const CLS_REAL one = (CLS_REAL)(1);
     CLS_MASK perturbed = (CLS_MASK)(0);
 #ifdef CLS_MAP_NORMAL
     {
-        const CLS_REAL zero = (CLS_REAL)(0);
+        const CLS_REAL zero = (CLS_REAL)(0), one = (CLS_REAL)(1);
         const CLS_MASK on = mapped & ((l->technique == (CLS_REAL)(CLS_MAPPING_NORMAL)) |
                                       ((l->technique >= (CLS_REAL)(CLS_MAPPING_PARALLAX)) & (l->has_normal_map > zero)));
         if (cls_any(on)) {
@@ -298,6 +297,7 @@ CLS_INLINE void cls_map_perturb(__global const CLS_TEXEL_T* texels, const ClsLan
 #ifdef CLS_MAP_BUMP
     {
         /* Blinn: central differences one texel apart. */
+        const CLS_REAL one = (CLS_REAL)(1);
         const CLS_MASK on = mapped & (l->technique == (CLS_REAL)(CLS_MAPPING_BUMP));
         if (cls_any(on)) {
             const CLS_REAL du = one / l->height_width, dv = one / l->height_height;

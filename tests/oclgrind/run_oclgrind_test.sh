@@ -15,7 +15,7 @@
 #   tests/oclgrind/run_oclgrind_test.sh      CLSHADE_BUILD=build folder (default build/)
 #
 # The scenes are the repository's meshes and textures at 32x24 or less, a few written
-# here from them, and the stress suite's edge-case G-buffers (tools/make_edge_gbuffer).
+# here from them, and the stress suite's edge-case G-buffer (tools/make_edge_gbuffer).
 # CLSHADE_OCLGRIND_KEEP=1 keeps the temporary folder.
 set -euo pipefail
 
@@ -106,8 +106,8 @@ for technique in normal bump parallax occlusion relief; do
 EOF
 done
 
-# The stress suite's edge-case G-buffers for `clshade shade` (48 pixels each); the cases
-# whose images Oclgrind does not yet reproduce are left out (docs/oclgrind.md, "Open").
+# The stress suite's edge cases (degenerate normals, denormals, overflow, non-finite inputs,
+# shininess 0, ...): one G-buffer of 624 pixels for `clshade shade`.
 "$EDGE" "$T/edge" --samples 48 >/dev/null
 
 # ---- the cases ----------------------------------------------------------------------------
@@ -132,12 +132,10 @@ cases=(
   "map_parallax|CLS_MAP_PARALLAX|render $T/map_parallax.json"
   "map_occlusion|CLS_MAP_OCCLUSION|render $T/map_occlusion.json"
   "map_relief|CLS_MAP_RELIEF|render $T/map_relief.json --size 24x16 --ext exr"
-  "vertex|CLS_NO_RANGE|render $M/demo.json --size 32x24 --mode vertex"
+  "vertex|CLS_NO_RANGE|render $T/lights.json --mode vertex"
   "vertex_double|CLS_DOUBLE|render $M/demo.json --size 24x16 --mode vertex --precision double --ext exr"
   "compare|CLS_EYE_ORIGIN|render $M/demo.json --size 32x24 --mode compare"
-  "edge_non_finite|CLS_OUTPUT_FLOAT|shade $T/edge/non_finite.exr $T/edge/non_finite.json --ext exr"
-  "edge_grazing|CLS_OUTPUT_FLOAT|shade $T/edge/grazing.exr $T/edge/grazing.json --ext exr"
-  "edge_shininess_zero|CLS_OUTPUT_FLOAT|shade $T/edge/shininess_zero.exr $T/edge/shininess_zero.json --ext exr"
+  "edge_cases|CLS_SATURATE|shade $T/edge/all.exr $T/edge/all.json --ext exr"
 )
 
 # Whether two images agree within 1/255 in every channel of every pixel (idiff exits 0).
