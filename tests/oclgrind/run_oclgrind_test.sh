@@ -138,8 +138,14 @@ cases=(
   "edge_cases|CLS_SATURATE|shade $T/edge/all.exr $T/edge/all.json --ext exr"
 )
 
-# Whether two images agree within 1/255 in every channel of every pixel (idiff exits 0).
-agree() { idiff -q -warn 0.00393 -fail 0.00393 "$1" "$2" >/dev/null 2>&1; }
+# Whether two images agree within 1/255 in every channel of every pixel (idiff exits 0);
+# prints idiff's largest difference (0 when the images are identical).
+agree() {
+  local out status=0
+  out=$(idiff -warn 0.00393 -fail 0.00393 "$1" "$2" 2>&1) || status=$?
+  echo "$out" | sed -n 's/.*Max error *= *\([^ ]*\).*/\1/p' | head -1 | grep . || echo 0
+  return "$status"
+}
 
 for c in "${cases[@]}"; do
   IFS='|' read -r name expected args <<<"$c"
@@ -179,12 +185,16 @@ for c in "${cases[@]}"; do
   # Compare mode also writes OUT-stem.vertex.EXT and OUT-stem.diff.png.
   images=("$ext")
   [[ "$args" == *"--mode compare"* ]] && images+=("vertex.$ext" "diff.png")
+  largest=""
   for image in "${images[@]}"; do
     a="$T/$name.pocl.$image" b="$T/$name.oclgrind.$image"
-    agree "$a" "$b" ||
-      fail "$name: $(basename "$b") differs from PoCL's by more than 1/255: $(idiff "$a" "$b" 2>&1 | grep -i "max" | head -1)"
+    if difference=$(agree "$a" "$b"); then
+      largest+=" $difference"
+    else
+      fail "$name: $(basename "$b") differs from PoCL's by more than 1/255 (largest difference $difference)"
+    fi
   done
-  say "$name: 0 reports, same image ($(jq -r .kernel_ms "$T/$name.oclgrind.json") ms on Oclgrind)"
+  say "$name: 0 reports; largest difference from PoCL's image:$largest ($(jq -r .kernel_ms "$T/$name.oclgrind.json") ms on Oclgrind)"
 done
 
 say "${#cases[@]} cases, $failures failed, $((SECONDS - START)) s"
