@@ -47,6 +47,7 @@ add_library(clshade_model STATIC
   scene/scene_overrides.cpp
   texture/sampling.cpp
   texture/texture.cpp
+  texture/texture_cache.cpp
   texture/uv_generation.cpp)
 # The files with the hot loops (mesh readers, rasterizer, encoders, texture sampling and
 # conversion, the host side of the shaders, the double reference, image differences) are

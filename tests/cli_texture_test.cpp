@@ -172,5 +172,23 @@ TEST(TextureCli, BadTexturesFailNamingTheMaterialAndTheFile)
     EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// A second render of a textured scene takes its texture from the texture cache (a cache of
+// its own here) and writes the same bytes; --stats counts the files and the cached ones.
+TEST(TextureCli, ASecondRenderTakesItsTextureFromTheCache)
+{
+    const fs::path work = test::temp_dir();
+    const std::string env = "CLSHADE_CACHE_DIR='" + (work / "cache").string() + "'";
+    const std::string args = "render '" + (test::source_dir() / "meshes/spot_textured.json").string() +
+                             "' --size 64x48 -o ";
+    ASSERT_EQ(test::clshade_in(work, args + "a.png --stats a.json", nullptr, env), 0);
+    ASSERT_EQ(test::clshade_in(work, args + "b.png --stats b.json", nullptr, env), 0);
+    const nlohmann::json a = test::read_json(work / "a.json"), b = test::read_json(work / "b.json");
+    EXPECT_EQ(a["texture_files"], 1);
+    EXPECT_EQ(a["textures_from_cache"], 0);
+    EXPECT_EQ(b["texture_files"], 1);
+    EXPECT_EQ(b["textures_from_cache"], 1);
+    EXPECT_EQ(test::read_file(work / "a.png"), test::read_file(work / "b.png"));
+}
+
 } // namespace
 } // namespace clshade

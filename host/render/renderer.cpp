@@ -62,6 +62,13 @@ GBuffer view_space_copy(const GBuffer& world, const glm::dmat4& view)
     return g;
 }
 
+// How many images the scene samples and how many of them the texture cache gave.
+void note_textures(const SceneTextures* textures, RenderReport& report)
+{
+    report.texture_files = textures ? textures->files.size() : 0;
+    report.textures_from_cache = textures ? textures->from_cache : 0;
+}
+
 // Tells the request's observer that `stage` starts.
 void announce(const RenderRequest& request, const char* stage)
 {
@@ -124,6 +131,8 @@ nlohmann::json RenderReport::to_json() const
                         {"total_ms", total_ms},
                         {"kernel_build_ms", kernel_build_ms},
                         {"kernel_cache", kernel_cache},
+                        {"texture_files", texture_files},
+                        {"textures_from_cache", textures_from_cache},
                         {"device", device},
                         {"variant", variant},
                         {"device_options", device_options}};
@@ -280,6 +289,7 @@ Image Renderer::render(const Scene& scene, const RenderRequest& request, RenderR
     announce(request, "textures");
     std::shared_ptr<const SceneTextures> textures = load_scene_textures(scene);
     report.textures_ms = ms_since(start);
+    note_textures(textures.get(), report);
     announce(request, "meshes");
     Geometry geo = geometry(scene);
     report.load_ms = ms_since(start);
@@ -377,6 +387,7 @@ Image Renderer::shade_in_space(const GBuffer& gbuffer, const CoverageIndex* cove
     ShadingInputs inputs = make_shading_inputs(scene, view);
     announce(request, "textures");
     inputs.textures = load_scene_textures(scene); // the G-buffer's coverage has the masks
+    note_textures(inputs.textures.get(), report);
     Image image = shade_gbuffer(gbuffer, coverage, inputs, request, report);
     report.kernel_build_ms = runtime_.build_ms() - build_before;
     report.kernel_cache = cache_state_since(runtime_, counts_before);

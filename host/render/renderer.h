@@ -72,6 +72,7 @@ struct RenderReport {
     // driver_cache or built.
     std::string kernel_cache = "reused";
     double textures_ms = 0, meshes_ms = 0; // parts of load_ms (render only)
+    size_t texture_files = 0, textures_from_cache = 0; // images the scene samples; of them, cached
     std::string device;
     std::string variant;
     std::string device_options; // what the device adds to the variant's build options

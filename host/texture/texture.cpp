@@ -1,6 +1,7 @@
 #include "host/texture/texture.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 
@@ -8,6 +9,7 @@
 #include "host/common/parallel.h"
 #include "host/image/oiio_module.h"
 #include "host/image/rgba8.h"
+#include "host/texture/texture_cache.h"
 
 namespace clshade {
 namespace {
@@ -45,7 +47,7 @@ using ImageSource = std::function<TextureImage(const std::filesystem::path&, con
 
 // Binds the scene's materials to their images, asking `source` for each file once. All
 // images are loaded first: the buffer is RGBA8 only when every one of them is 8-bit.
-std::shared_ptr<const SceneTextures> bind_textures(const Scene& scene, const ImageSource& source)
+std::shared_ptr<SceneTextures> bind_textures(const Scene& scene, const ImageSource& source)
 {
     bool any = false;
     for (const Material& m : scene.materials)
@@ -244,7 +246,18 @@ size_t SceneTextures::bytes() const
 
 std::shared_ptr<const SceneTextures> load_scene_textures(const Scene& scene)
 {
-    return bind_textures(scene, load_texture);
+    const TextureCache cache;
+    std::atomic<size_t> hits{0};
+    std::shared_ptr<SceneTextures> t =
+        bind_textures(scene, [&](const std::filesystem::path& file, const std::string& who) {
+            bool hit = false;
+            TextureImage image = load_texture_cached(file, who, cache, &hit);
+            hits += hit ? 1 : 0;
+            return image;
+        });
+    if (t)
+        t->from_cache = hits.load();
+    return t;
 }
 
 std::shared_ptr<const SceneTextures> bind_scene_textures(

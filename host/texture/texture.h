@@ -81,6 +81,7 @@ struct SceneTextures {
     uint32_t techniques = 0;
     bool any_normal_map = false;
     std::vector<std::filesystem::path> files; // the images loaded, in texel buffer order
+    size_t from_cache = 0; // of those, how many the texture cache gave (host/texture/texture_cache.h)
 
     // Appends an image's texels (an RGBA8 buffer takes only eight_bit images); returns its
     // binding with CLS_TEX_PRESENT set (wrap and filter flags are the caller's). Throws
@@ -92,8 +93,9 @@ struct SceneTextures {
     size_t bytes() const;
 };
 
-// Loads the images of the scene's materials (each file once) and binds them. Returns null
-// when no material has a map. Throws InputError (see load_texture).
+// Loads the images of the scene's materials (each file once, decoded on every core, through
+// the texture cache: host/texture/texture_cache.h) and binds them. Returns null when no
+// material has a map. Throws InputError (see load_texture).
 std::shared_ptr<const SceneTextures> load_scene_textures(const Scene& scene);
 
 // Binds already loaded images to the scene's materials without reading files: `images`
