@@ -55,6 +55,9 @@ const NotRun kNotRun[] = {
     {"docs/startup.md", "PROCESS_BENCH_RUNS=9 sh bench/process_bench.sh build/host/clshade build/bench/glref/clshade-glref",
      "benchmarks of whole processes, with a mesh outside the repository (the Stanford bunny)"},
     {"docs/encoders.md", "build/bench/clshade-bench --only encode --runs 7", "a benchmark (timings)"},
+    {"docs/oclgrind.md",
+     "oclgrind --data-races --uninitialized --check-api build/host/clshade render meshes/demo.json --size 32x24 -o out.png --stats stats.json",
+     "the Oclgrind stage of bash build.sh test (tests/oclgrind/run_oclgrind_test.sh) runs this form on 21 scenes"},
     {"docs/startup.md", "sh bench/texture_asset.sh build/host/clshade /tmp/clshade-texture-asset 5",
      "a benchmark: generates 23 textures of 1024x1024 (about 25 s) and times renders of them"},
     {"docs/batch.md", "sh bench/batch_bench.sh build/host/clshade ../shared/meshes/stanford-bunny.obj",
@@ -282,7 +285,9 @@ void run_document(const std::string& document)
             const fs::path module = prefix / "lib" / "clshade" / "libclshade_oiio.so";
             fs::rename(module, root / "moved.so");
             std::string output;
-            const int status = test::run_command("cd " + shell_quoted(repo) + " && " + shell_quoted(prefix / "bin" / "clshade") +
+            // The texture cache off: a cached texture would need no module.
+            const int status = test::run_command("cd " + shell_quoted(repo) + " && CLSHADE_CACHE_DIR=off " +
+                                                     shell_quoted(prefix / "bin" / "clshade") +
                                                      " render meshes/spot_textured.json -o t.png --size 8x8",
                                                  &output);
             EXPECT_EQ(status, 2) << output;
