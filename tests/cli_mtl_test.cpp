@@ -1,7 +1,7 @@
 // OBJ + MTL scenes through the clshade executable: two usemtl materials of different Kd
-// side by side, one of them masked by a map_d opacity texture, and the errors for a
-// missing MTL file, a bad number, a missing map, an unknown usemtl name and per-vertex
-// shading (which has one material a vertex).
+// side by side, one of them masked by a map_d opacity texture, and the errors for a bad
+// number, an unknown usemtl name and per-vertex shading (which has one material a vertex).
+// Missing MTL files and maps are warnings (cli_exporters_test.cpp).
 //
 // The scene is lit so that each pixel's colour is its Kd, derived by hand: one directional
 // light along the view direction (0, 0, 1) with diffuse 1 and no ambient or specular, the
@@ -129,12 +129,8 @@ TEST(MtlCli, BadAssetsAreErrorsNamingTheFileAndLine)
 {
     const MtlFolder f;
     f.scene();
-    fs::remove(f.dir / "two.mtl");
-    expect_error(f, "two.obj: line 1: mtllib: " + (f.dir / "two.mtl").string() + ": cannot open MTL file (no such file)");
     f.write_mtl("newmtl red\nKd 0.8 0.2 0.1\nnewmtl green\nNs 1e\n");
     expect_error(f, "two.mtl: line 4: Ns: got \"1e\", expected one finite number from 0 to 1000000");
-    f.write_mtl("newmtl red\nnewmtl green\n\nmap_d gone.png\n");
-    expect_error(f, "two.mtl: line 4: map_d: \"gone.png\": no such file");
     // Per-vertex shading has one material a vertex: refused, not shaded wrongly.
     f.scene("[]", "", R"("shading": {"mode": "vertex"}, )");
     f.write_mtl("newmtl red\nnewmtl green\n");

@@ -202,6 +202,9 @@ fs::path repository_copy(const fs::path& root)
     const fs::path repo = root / "repo";
     fs::create_directories(repo / "bench");
     fs::copy(fs::path(CLSHADE_SOURCE_DIR) / "meshes", repo / "meshes", fs::copy_options::recursive);
+    fs::create_directories(repo / "tests/data");
+    fs::copy(fs::path(CLSHADE_SOURCE_DIR) / "tests/data/exporters", repo / "tests/data/exporters",
+             fs::copy_options::recursive); // docs/mtl.md's exporter example
     fs::copy_file(fs::path(CLSHADE_SOURCE_DIR) / "bench" / "slurm_array.sh", repo / "bench" / "slurm_array.sh");
     fs::create_directory_symlink(CLSHADE_BUILD_DIR, repo / "build");
     return repo;

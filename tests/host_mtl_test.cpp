@@ -76,7 +76,6 @@ TEST(Mtl, MalformedStatementsNameTheFileLineValueAndExpectation)
               std::string::npos);
     EXPECT_NE(mtl_error("Kd 1 1 1\n").find("line 1: Kd: before any newmtl"), std::string::npos);
     EXPECT_NE(mtl_error("newmtl a\nnewmtl a\n").find("line 2: newmtl: \"a\" is already defined"), std::string::npos);
-    EXPECT_NE(mtl_error("newmtl a\nKx 1\n").find("line 2: Kx: unknown statement, expected newmtl"), std::string::npos);
     EXPECT_NE(mtl_error("newmtl a\nmap_Kd\n").find("line 2: map_Kd: no file name"), std::string::npos);
     EXPECT_NE(mtl_error("newmtl a\nmap_Kd -clamp maybe t.png\n").find("line 2: map_Kd: -clamp \"maybe\", expected on or off"),
               std::string::npos);
@@ -86,9 +85,8 @@ TEST(Mtl, MalformedStatementsNameTheFileLineValueAndExpectation)
     EXPECT_NE(mtl_error("newmtl a\nmap_Kd -s 2 2 t.png\n").find("-s 2: texture scales are not supported"),
               std::string::npos);
     EXPECT_NE(mtl_error("newmtl a\nmap_Kd -bm 2 t.png\n").find("map_Kd: option \"-bm\""), std::string::npos);
-    // A missing map names the MTL file and the line.
-    EXPECT_NE(mtl_error("newmtl a\n\nmap_d nothing.png\n", test::temp_dir() / "m.mtl")
-                  .find("m.mtl: line 3: map_d: \"nothing.png\": no such file"),
+    // A malformed option stays an error when its file is missing too.
+    EXPECT_NE(mtl_error("newmtl a\nmap_d -clamp maybe nothing.png\n").find("line 2: map_d: -clamp \"maybe\""),
               std::string::npos);
 }
 
@@ -174,11 +172,6 @@ TEST(MtlScene, FromMtlOverridesSomeFieldsOfTheMtlMaterial)
 TEST(MtlScene, ErrorsNameTheFileAndLine)
 {
     const MtlScene t;
-    test::write_file(t.dir / "nolib.obj", "mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n");
-    EXPECT_NE(t.error(R"({"objects": [{"mesh": "nolib.obj"}]})")
-                  .find("nolib.obj: line 1: mtllib: " + (t.dir / "missing.mtl").string() +
-                        ": cannot open MTL file (no such file)"),
-              std::string::npos);
     test::write_file(t.dir / "unknown.obj", "mtllib lib.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\n\nusemtl blue\nf 1 2 3\n");
     EXPECT_NE(t.error(R"({"objects": [{"mesh": "unknown.obj"}]})")
                   .find("unknown.obj: line 6: usemtl \"blue\": no such material in its mtllib, expected one of "

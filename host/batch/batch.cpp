@@ -320,6 +320,7 @@ struct Work {
     std::optional<CompareImages> compare; // compare mode's per-vertex image and heat map
     RenderReport report;
     std::string error; // set: the job failed at the stage that set it
+    std::vector<std::string> warnings; // its scene's (host/scene/warnings.h)
 };
 
 // SIGINT/SIGTERM: the first asks the batch to stop after the current job; the handler
@@ -501,7 +502,8 @@ std::vector<Planned> plan_jobs(const JobFile& jf, const BatchOptions& options, c
             const auto bytes = std::filesystem::file_size(out_dir / job.output, size_ec);
             if (row.value("status", "") == "done" && row.value("hash", "") == r->hash &&
                 row.value("output", "") == job.output && !size_ec && row.value("bytes", uint64_t(0)) == bytes &&
-                (!options.reference || row.contains("reference"))) {
+                (!options.reference || row.contains("reference")) &&
+                (!options.strict || row.value("warnings", Row::array()).empty())) {
                 kept.push_back(row);
                 continue;
             }
@@ -531,6 +533,7 @@ namespace {
 struct PrepareState {
     std::string last_geometry, last_error;
     std::shared_ptr<const Raster> last_raster;
+    std::set<std::string> warned; // the warnings printed so far, each once a batch
 };
 
 } // namespace
@@ -544,6 +547,12 @@ std::unique_ptr<Work> prepare_job(const JobFile& jf, const Planned& p, const Bat
     w->started = Clock::now();
     try {
         ResolvedJob r = resolve_job(jf, jf.jobs[p.job]);
+        w->warnings = r.scene.warnings.texts();
+        if (options.strict && !r.scene.warnings.empty())
+            throw r.scene.warnings.to_error();
+        for (const std::string& text : w->warnings)
+            if (state.warned.insert(text).second)
+                std::fprintf(stderr, "clshade: warning: %s\n", text.c_str());
         check_memory({r.scene.image.width, r.scene.image.height, r.scene.shading.mode != ShadingMode::Pixel,
                       output_format(jf.jobs[p.job].output), false, options.reference,
                       scene_uses_mapping(r.scene) && r.scene.shading.mode != ShadingMode::Vertex},
@@ -637,6 +646,7 @@ Row manifest_row(const Work& w, const BatchJob& job, const BatchOptions& options
                 {"total_ms", ms_since(w.started)}};
     if (options.shard_count > 1)
         row["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+    row["warnings"] = w.warnings;
     if (w.error.empty()) {
         row["bytes"] = bytes;
         row["width"] = w.report.width;

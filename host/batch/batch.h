@@ -26,7 +26,8 @@
 // OUTDIR/manifest.jsonl (manifest-I-of-N.jsonl for --shard I/N) gets one JSON line per
 // job as it finishes: its index, overrides, output, status, times, whether the G-buffer
 // was reused, the hash of its resolved scene, and with --reference its error against the
-// double-precision reference. A compare-mode job also writes its per-vertex image and
+// double-precision reference, and its scene's warnings (host/scene/warnings.h; with
+// --strict such a job fails). A compare-mode job also writes its per-vertex image and
 // heat map beside its output (compare_outputs, host/render/renderer.h), listed in its row
 // as vertex_output and diff_output. Outputs are written to a temporary name and renamed. A
 // rerun skips the jobs whose manifest row says done with the same hash and whose output
@@ -89,6 +90,7 @@ struct BatchOptions {
     int shard_index = 0, shard_count = 1;
     bool jobs_from_stdin = false;
     bool reference = false;
+    bool strict = false; // a job whose scene has warnings fails (host/scene/warnings.h)
     int device = -1;
     size_t max_memory = size_t(8) << 30; // bounds G-buffers and meshes
     int progress = -1; // -1: a bar when stdout is a terminal; 0: log lines; 1: bar

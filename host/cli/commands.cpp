@@ -64,6 +64,16 @@ Scene load_scene_with(const std::string& file, const std::vector<std::string>& a
     return parse_scene(document, file + " (with --set)", fs::path(file).parent_path(), use);
 }
 
+// The scene's warnings, each once on standard error; with --strict, the error that
+// refuses the scene (before any output is claimed).
+void report_warnings(const Warnings& warnings, bool strict)
+{
+    if (strict && !warnings.empty())
+        throw warnings.to_error();
+    for (const Warning& w : warnings.list())
+        std::fprintf(stderr, "clshade: warning: %s\n", w.text().c_str());
+}
+
 void apply_mode(Scene& scene, const std::string& mode)
 {
     if (mode == "pixel")
@@ -216,13 +226,14 @@ nlohmann::json stages_json(double scene_ms, double setup_ms, const RenderReport&
 // The run's statistics: the render's, its stages, and total_ms, the process's wall time
 // from its start until its images were written (render_ms: the render call alone).
 nlohmann::json stats_json(const RenderReport& report, const nlohmann::json& stages, Compression compression,
-                          double total_ms)
+                          double total_ms, const Warnings& warnings)
 {
     nlohmann::json j = report.to_json();
     j["render_ms"] = report.total_ms;
     j["total_ms"] = total_ms;
     j["stages"] = stages;
     j["compression"] = compression_name(compression);
+    j["warnings"] = warnings.texts();
     return j;
 }
 
@@ -296,6 +307,7 @@ int run_render(const RenderCommand& c)
     auto t = Clock::now();
     Scene scene = load_scene_with(c.scene, o.set, SceneUse::Render);
     const double scene_ms = ms_since(t);
+    report_warnings(scene.warnings, o.strict);
     if (!c.size.empty())
         scene.image.width = width, scene.image.height = height;
     apply_precision(scene, o.precision);
@@ -362,7 +374,8 @@ int run_render(const RenderCommand& c)
     }
     const double total_ms = process_ms();
     if (stats.wanted())
-        stats.write(stats_json(report, stages_json(scene_ms, setup_ms, report, written), compression, total_ms));
+        stats.write(stats_json(report, stages_json(scene_ms, setup_ms, report, written), compression, total_ms,
+                               scene.warnings));
     outputs.commit();
     stats.print();
     print_summary(report, total_ms, stats.summary());
@@ -381,6 +394,7 @@ int run_shade(const ShadeCommand& c)
     auto t = Clock::now();
     Scene scene = load_scene_with(c.scene, o.set, SceneUse::Shade);
     const double scene_ms = ms_since(t);
+    report_warnings(scene.warnings, o.strict);
     apply_precision(scene, o.precision);
     RenderRequest request;
     request.reference = o.reference;
@@ -422,7 +436,7 @@ int run_shade(const ShadeCommand& c)
     if (stats.wanted()) {
         nlohmann::json stages = stages_json(scene_ms, setup_ms, report, written);
         stages["gbuffer_file"] = gbuffer_ms;
-        stats.write(stats_json(report, stages, compression, total_ms));
+        stats.write(stats_json(report, stages, compression, total_ms, scene.warnings));
     }
     outputs.commit();
     stats.print();
@@ -463,6 +477,7 @@ int run_batch_command(const BatchCommand& c)
         as_usage([&] { parse_shard_option(c.shard, options.shard_index, options.shard_count); });
     options.jobs_from_stdin = c.jobs_from_stdin;
     options.reference = c.reference;
+    options.strict = c.strict;
     options.device = parse_device(c.device, "--device");
     options.max_memory = parse_memory(c.max_memory);
     options.progress = c.progress == "bar" ? 1 : c.progress == "log" ? 0 : -1;

@@ -19,6 +19,7 @@ struct CommonOptions {
     std::string compression = "fast"; // host/image/image_encode.h
     std::vector<std::string> set;     // --set KEY=VALUE overrides of the scene (host/scene/scene_overrides.h)
     bool verbose = false;    // progress lines on standard error even when it is not a terminal
+    bool strict = false;     // --strict: the scene's warnings are errors (host/scene/warnings.h)
 };
 
 struct RenderCommand {
@@ -33,7 +34,7 @@ struct ShadeCommand {
 
 struct BatchCommand {
     std::string jobs, out_dir, shard, max_memory = "8G", progress = "auto", compression = "fast";
-    bool jobs_from_stdin = false, reference = false, status = false;
+    bool jobs_from_stdin = false, reference = false, status = false, strict = false;
     std::string device;
 };
 

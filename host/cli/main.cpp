@@ -4,10 +4,10 @@
 //                  [--mode pixel|vertex|compare] [--set KEY=VALUE]... COMMON
 //   clshade shade  GB.exr SCENE.json -o OUT.png|OUT.exr [--set KEY=VALUE]... COMMON
 //     COMMON: [--stats STATS.json|-] [--reference] [--device N] [--precision P]
-//             [--max-memory M] [--compression fast|small] [--verbose]
+//             [--max-memory M] [--compression fast|small] [--verbose] [--strict]
 //   clshade info
 //   clshade batch  JOBS.json -o OUTDIR [--shard I/N|slurm] [--jobs-from-stdin] [--reference]
-//                  [--device N] [--max-memory M] [--progress auto|bar|log]   (host/batch/batch.h)
+//                  [--strict] [--device N] [--max-memory M] [--progress auto|bar|log]   (host/batch/batch.h)
 //   clshade batch  JOBS.json -o OUTDIR --status   (host/batch/batch_status.h)
 //   clshade [SUBCOMMAND] --version | --help
 //
@@ -51,6 +51,8 @@ void add_common(CLI::App* cmd, CommonOptions& o)
                     "Override a scene field: KEY=VALUE, KEY a JSON pointer (/image/width) or dotted path "
                     "(lights.0.position), VALUE JSON (a word stands for a string); repeatable");
     cmd->add_flag("--verbose", o.verbose, "Progress on standard error even when it is not a terminal");
+    cmd->add_flag("--strict", o.strict,
+                  "Refuse the scene when its OBJ or MTL files give warnings (unknown statements, missing files)");
     add_version(cmd);
 }
 
@@ -108,6 +110,8 @@ int main(int argc, char** argv)
     batch->add_flag("--jobs-from-stdin", batch_command.jobs_from_stdin,
                     "Also read jobs from standard input, one JSON object a line");
     batch->add_flag("--reference", batch_command.reference, "Also shade in double precision and record each job's error");
+    batch->add_flag("--strict", batch_command.strict,
+                    "Fail the jobs whose scene's OBJ or MTL files give warnings (unknown statements, missing files)");
     batch->add_option("--device", batch_command.device, "OpenCL device number (see `clshade info`)");
     batch->add_option("--max-memory", batch_command.max_memory, "Refuse jobs and meshes needing more memory (default 8G)");
     batch->add_option("--progress", batch_command.progress, "auto (bar on a terminal), bar or log");

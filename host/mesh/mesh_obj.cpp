@@ -1,6 +1,7 @@
 // The OBJ reader: one pass over the lines, with the rules of host/mesh.h's contract.
 #include <algorithm>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "host/common/errors.h"
@@ -173,6 +174,43 @@ RawMesh read_obj(std::string_view text, const std::string& name)
                 raw.normals[raw.corners[c]] = normals[corner_vn[c] - 1];
     }
     return raw;
+}
+
+std::vector<ObjStatement> unknown_obj_statements(std::string_view text)
+{
+    // The OBJ format's other statements (Wavefront's specification, appendix B1): grouping,
+    // display and render attributes, free-form geometry, points and lines.
+    static const std::unordered_set<std::string_view> other = {
+        "vp",    "o",      "g",        "s",        "mg",    "l",       "p",       "cstype",   "deg",
+        "bmat",  "step",   "curv",     "curv2",    "surf",  "parm",    "trim",    "hole",     "scrv",
+        "sp",    "end",    "con",      "bevel",    "c_interp", "d_interp", "lod", "usemap",   "maplib",
+        "shadow_obj", "trace_obj", "ctech", "stech", "res",  "bsp",     "bzp",     "cdc",      "cdp"};
+    std::vector<ObjStatement> out;
+    std::unordered_set<std::string_view> seen;
+    mesh_text::Lines lines(text);
+    std::string_view line;
+    while (lines.next(line)) {
+        size_t first = 0;
+        while (first < line.size() && (line[first] == ' ' || line[first] == '\t' || line[first] == '\r'))
+            ++first;
+        if (first == line.size() || line[first] == '#' || line[first] == '\v' || line[first] == '\f')
+            continue;
+        // The lines of almost every file (v, vt, vn, f) without a token or a lookup.
+        const char c0 = line[first], c1 = first + 1 < line.size() ? line[first + 1] : ' ';
+        const char c2 = first + 2 < line.size() ? line[first + 2] : ' ';
+        if ((c0 == 'v' || c0 == 'f') && (c1 == ' ' || c1 == '\t'))
+            continue;
+        if (c0 == 'v' && (c1 == 't' || c1 == 'n') && (c2 == ' ' || c2 == '\t'))
+            continue;
+        size_t at = first;
+        const std::string_view key = mesh_text::next_token(line, at);
+        if (key == "v" || key == "f" || key == "vt" || key == "vn" || key == "usemtl" || key == "mtllib" ||
+            other.count(key) != 0)
+            continue;
+        if (seen.insert(key).second)
+            out.push_back({std::string(key), lines.number()});
+    }
+    return out;
 }
 
 } // namespace clshade

@@ -7,6 +7,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "host/mesh/mesh_raw.h"
 
@@ -16,6 +17,16 @@ namespace clshade {
 // negative indices relative, forward references allowed); mtllib and usemtl recorded
 // (host/mesh/mesh.h, Mesh); other lines are ignored.
 RawMesh read_obj(std::string_view text, const std::string& file);
+
+// The statements of OBJ text that are neither read by read_obj nor others of the OBJ
+// format (o, g, s, l, p, curves and surfaces, ...: read_obj ignores those without a word),
+// each keyword once with the line of its first use. Lines read_obj refuses (starting with
+// a vertical tab or form feed) are not listed.
+struct ObjStatement {
+    std::string keyword;
+    size_t line = 0;
+};
+std::vector<ObjStatement> unknown_obj_statements(std::string_view text);
 
 // PLY (host/mesh/mesh_ply.cpp), ASCII and binary of either byte order: vertex x y z [nx ny nz]
 // [u v | s t], face vertex_indices [texcoord], and tristrips vertex_indices (-1 restarts

@@ -13,7 +13,9 @@
 #include <string.h> // memmem
 
 #include "host/common/errors.h"
+#include "host/mesh/mesh_readers.h"
 #include "host/mesh/mesh_text.h"
+#include "host/scene/asset_path.h"
 
 namespace clshade {
 namespace {
@@ -110,7 +112,9 @@ public:
             const std::string key = lower(t[0]);
             const std::vector<std::string_view> args(t.begin() + 1, t.end());
             if (key == "newmtl") {
-                const std::string name(trim(line.substr(line.find(t[0]) + t[0].size())));
+                // The rest of the line before a comment (a name may hold spaces).
+                const std::string_view code = before_comment(line);
+                const std::string name(trim(code.substr(code.find(t[0]) + t[0].size())));
                 if (name.empty())
                     fail("no name", "a material name");
                 if (lib.find(name) != nullptr)
@@ -127,11 +131,13 @@ public:
             const bool known = key == "ka" || key == "kd" || key == "ks" || key == "ke" || key == "ns" ||
                                key == "d" || key == "tr" || key == "map_kd" || key == "map_d" || key == "bump" ||
                                key == "map_bump" || key == "norm" || key == "map_disp" || key == "disp";
-            if (!known)
-                fail("unknown statement",
-                     "newmtl, Ka, Kd, Ks, Ke, Ns, d, Tr, map_Kd, map_d, map_bump, bump, norm, map_Disp, disp "
-                     "(or an ignored one: illum, Ni, Tf, sharpness, map_Ka, map_Ks, map_Ns, map_Ke, refl, "
-                     "decal, map_aat, Pr, Pm, Ps, Pc, Pcr, aniso, anisor, map_Pr, map_Pm, map_Ps)");
+            if (!known) {
+                // Once a statement a file (26 materials with map_refl give one warning).
+                warn("statement:" + key, key_ + ": unknown statement",
+                     "ignored (clshade reads newmtl, Ka, Kd, Ks, Ke, Ns, d, Tr, map_Kd, map_d, map_bump, bump, "
+                     "norm, map_Disp, disp; README.md's MTL table lists those it ignores silently)");
+                continue;
+            }
             if (lib.materials.empty())
                 fail("before any newmtl", "newmtl NAME first");
             Material& m = lib.materials.back();
@@ -152,6 +158,7 @@ public:
                 texture(key, args, m);
             }
         }
+        lib.warnings = std::move(warnings_);
         return lib;
     }
 
@@ -159,6 +166,12 @@ private:
     [[noreturn]] void fail(const std::string& got, const std::string& expected) const
     {
         throw input_error(file_.string(), ": line ", line_, ": ", key_, ": ", got, ", expected ", expected);
+    }
+
+    // A warning at the current line, kept once a key.
+    void warn(const std::string& key, const std::string& message, const std::string& outcome)
+    {
+        warnings_.add(file_.string() + "|" + key, Warning{file_.string(), line_, message, outcome});
     }
 
     double value(std::string_view token, double min, double max, const std::string& expected) const
@@ -254,14 +267,18 @@ private:
         std::string name(args[i]);
         for (size_t k = i + 1; k < args.size(); ++k)
             name += " " + std::string(args[k]);
-        std::filesystem::path path = name;
-        if (path.is_relative())
-            path = file_.parent_path() / path;
-        std::error_code ec;
-        if (!std::filesystem::is_regular_file(path, ec))
-            fail(in_quotes(name) + ": " + (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file") +
-                     " (" + path.string() + ")",
-                 "an image file (PNG, JPEG, TIFF or EXR), relative to the MTL file's folder");
+        const AssetPath found = resolve_asset_path(name, file_.parent_path());
+        const std::filesystem::path& path = found.resolved;
+        if (!found.found) {
+            std::error_code ec;
+            if (std::filesystem::exists(path, ec))
+                fail(found.both_spellings() + ": not a regular file",
+                     "an image file (PNG, JPEG, TIFF or EXR), relative to the MTL file's folder");
+            // One warning a missing file, however many statements name it.
+            warn("texture:" + path.string(), key_ + " " + found.both_spellings() + ": no such file",
+                 "the map is left out (material \"" + m.name + "\")");
+            return;
+        }
         if (key == "map_kd" || key == "map_d") {
             // One wrap mode for every map of a material.
             if (clamp) {
@@ -300,6 +317,7 @@ private:
     size_t line_ = 0;
     std::string key_;
     bool wrap_set_ = false; // the current material's maps have set -clamp
+    Warnings warnings_;
 };
 
 std::filesystem::path absolute_path(const std::filesystem::path& p)
@@ -402,12 +420,13 @@ ObjMaterialRefs scan_obj_materials(std::string_view text)
     return refs;
 }
 
-void bind_face_materials(Scene& scene, size_t index, const std::string& field, bool required)
+void read_obj_statements(Scene& scene, size_t index, const std::string& field, ObjMaterials materials)
 {
     Object& o = scene.objects[index];
     std::string ext = o.mesh.extension().string();
     for (char& c : ext)
         c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const bool required = materials == ObjMaterials::Required;
     std::string text;
     if (ext != ".obj" || !read_file(o.mesh, text)) {
         if (required)
@@ -415,8 +434,13 @@ void bind_face_materials(Scene& scene, size_t index, const std::string& field, b
                               "\", expected a readable OBJ file with mtllib and usemtl");
         return;
     }
-    const ObjMaterialRefs refs = scan_obj_materials(text);
     const std::string obj = o.mesh.string();
+    for (const ObjStatement& s : unknown_obj_statements(text))
+        scene.warnings.add(obj + "|statement:" + s.keyword,
+                           Warning{obj, s.line, s.keyword + ": unknown statement", "ignored"});
+    if (materials == ObjMaterials::None)
+        return;
+    const ObjMaterialRefs refs = scan_obj_materials(text);
     if (refs.libraries.empty() || refs.names.empty()) {
         if (required)
             throw input_error(scene.file.string(), ": ", field, ": got \"mtl\", but \"", obj, "\" has no ",
@@ -426,17 +450,28 @@ void bind_face_materials(Scene& scene, size_t index, const std::string& field, b
             return;
     }
     std::vector<MtlLibrary> libraries;
+    bool missing = false; // a library that is not there: its names take the object's material
     for (const ObjMaterialRefs::Ref& ref : refs.libraries) {
-        std::filesystem::path p = ref.name;
-        if (p.is_relative())
-            p = o.mesh.parent_path() / p;
-        libraries.push_back(load_mtl(p, obj + ": line " + std::to_string(ref.line) + ": mtllib"));
+        const AssetPath p = resolve_asset_path(ref.name, o.mesh.parent_path());
+        std::error_code ec;
+        if (!p.found && !std::filesystem::exists(p.resolved, ec)) {
+            scene.warnings.add("mtllib:" + p.resolved.string(),
+                               Warning{obj, ref.line, "mtllib " + p.both_spellings() + ": no such file",
+                                       "its materials are left out (those faces take the object's material, \"" +
+                                           scene.materials[o.material].name + "\")"});
+            missing = true;
+            continue;
+        }
+        libraries.push_back(load_mtl(p.resolved, obj + ": line " + std::to_string(ref.line) + ": mtllib"));
+        scene.warnings.add_all(libraries.back().warnings);
     }
     for (const ObjMaterialRefs::Ref& use : refs.names) {
         const Material* found = nullptr;
         for (const MtlLibrary& lib : libraries)
             if ((found = lib.find(use.name)) != nullptr)
                 break;
+        if (found == nullptr && missing)
+            continue;
         if (found == nullptr) {
             std::string known;
             for (const MtlLibrary& lib : libraries)

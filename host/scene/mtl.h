@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "host/scene/scene.h"
+#include "host/scene/warnings.h"
 
 namespace clshade {
 
@@ -18,19 +19,22 @@ namespace clshade {
 struct MtlLibrary {
     std::filesystem::path file; // absolute (weakly canonical)
     std::vector<Material> materials;
+    Warnings warnings; // unknown statements, missing maps (left out)
 
     const Material* find(const std::string& name) const;
     std::string names() const; // "\"a\", \"b\"" for messages
 };
 
-// Parses MTL text; `file` names it in messages and its folder resolves the maps' paths.
-// Throws InputError naming the file, the line, the statement, the value and what was
-// expected, for a malformed statement, an unknown one, a texture option clshade cannot
-// apply (-o, -s other than the identity) or a map whose file does not exist.
+// Parses MTL text; `file` names it in messages and its folder resolves the maps' paths
+// (backslashes are separators, host/scene/asset_path.h). An unknown statement (once a
+// statement) and a map whose file does not exist (once a file; the map is left out) are
+// warnings. Throws InputError naming the file, the line, the statement, the value and
+// what was expected, for a malformed statement or a texture option clshade cannot apply
+// (-o, -s other than the identity).
 MtlLibrary parse_mtl(std::string_view text, const std::filesystem::path& file);
 
 // Reads and parses an MTL file. A missing or unreadable file throws InputError naming
-// `who` (for example "model.obj: line 2: mtllib") and the file.
+// `who` (for example "scene.json: materials[0].from_mtl") and the file.
 MtlLibrary load_mtl(const std::filesystem::path& file, const std::string& who);
 
 // The mtllib and usemtl statements of OBJ text, with their line numbers: every file of
@@ -44,14 +48,18 @@ struct ObjMaterialRefs {
 };
 ObjMaterialRefs scan_obj_materials(std::string_view text);
 
-// Fills scene.objects[index].face_materials from its OBJ's mtllib and usemtl: each usemtl
+// What the scene takes from object `index`'s OBJ before its mesh loads. Does nothing for
+// a mesh that is not a readable .obj file (its loading reports that), except that
+// Required ("material": "mtl") makes that an error. Statements the OBJ reader does not
+// know are warnings (host/mesh/mesh_readers.h, unknown_obj_statements). With Optional or
+// Required, fills the object's face_materials from its mtllib and usemtl: each usemtl
 // name becomes the scene material that overrides it (a materials[] entry with from_mtl
 // naming the same file and the same name), or else a material appended to
 // scene.materials, named "FILE.mtl:NAME" (one per file and name, shared by the objects).
-// Does nothing for a mesh that is not a readable .obj file (its loading reports that) or
-// an OBJ without mtllib; with `required` ("material": "mtl"), an OBJ without mtllib or
-// usemtl is an error. A usemtl name that no library of the OBJ defines throws InputError
-// naming the OBJ's line.
-void bind_face_materials(Scene& scene, size_t index, const std::string& field, bool required);
-
+// A missing mtllib file is a warning (its names then take the object's material); so are
+// the MTL files' own warnings. A usemtl name that no library defines, while every
+// library is there, throws InputError naming the OBJ's line; with Required, so does an
+// OBJ without mtllib or usemtl.
+enum class ObjMaterials { None, Optional, Required };
+void read_obj_statements(Scene& scene, size_t index, const std::string& field, ObjMaterials materials);
 } // namespace clshade

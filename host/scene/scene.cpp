@@ -372,7 +372,7 @@ void parse_material_mapping(ObjectReader& r, Material& m, const std::filesystem:
 }
 
 Material parse_material(const json& v, const std::string& path, const std::filesystem::path& file,
-                        const std::filesystem::path& base_dir)
+                        const std::filesystem::path& base_dir, Warnings& warnings)
 {
     Material m;
     ObjectReader r(v, path, file);
@@ -385,6 +385,7 @@ Material parse_material(const json& v, const std::string& path, const std::files
         if (p.is_relative())
             p = base_dir / p;
         const MtlLibrary lib = load_mtl(p, file.string() + ": " + r.field("from_mtl"));
+        warnings.add_all(lib.warnings);
         const Material* found = lib.find(m.name);
         if (found == nullptr)
             throw input_error(file.string(), ": ", r.field("name"), ": got \"", m.name, "\", but ",
@@ -510,7 +511,7 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
     else
         add_light(default_lights_document()[0], "lights[0] (the default light)");
     for_each_element(top, "materials", [&](const json& v, const std::string& path) {
-        scene.materials.push_back(parse_material(v, path, scene.file, base_dir));
+        scene.materials.push_back(parse_material(v, path, scene.file, base_dir, scene.warnings));
         for (size_t i = 0; i + 1 < scene.materials.size(); ++i)
             if (scene.materials[i].name == scene.materials.back().name)
                 throw input_error(scene.file.string(), ": ", path, ".name: \"",
@@ -526,9 +527,10 @@ Scene parse_scene(const json& document, const std::filesystem::path& file,
         scene.objects.push_back(parse_object(v, path, scene, base_dir));
         // No material, or "mtl": the OBJ's mtllib and usemtl give each face its material.
         const auto mat = v.find("material");
-        const bool required = mat != v.end() && *mat == "mtl";
-        if (mat == v.end() || required)
-            bind_face_materials(scene, scene.objects.size() - 1, path + ".material", required);
+        const ObjMaterials materials = mat == v.end()  ? ObjMaterials::Optional
+                                       : *mat == "mtl" ? ObjMaterials::Required
+                                                       : ObjMaterials::None;
+        read_obj_statements(scene, scene.objects.size() - 1, path + ".material", materials);
     });
     if (scene.objects.empty() && use == SceneUse::Render)
         throw input_error(scene.file.string(), ": objects: empty, expected at least one object");

@@ -15,6 +15,8 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json_fwd.hpp>
 
+#include "host/scene/warnings.h"
+
 namespace clshade {
 
 struct ImageSettings {
@@ -140,6 +142,9 @@ struct Scene {
     std::vector<Object> objects;
     ShadingSettings shading;
     double light_cutoff = 0; // skip a light where its contribution cannot exceed this
+    // What the scene's MTL and OBJ files ask for that clshade goes without
+    // (host/scene/warnings.h); the command reports them, or refuses them with --strict.
+    Warnings warnings;
 };
 
 // Whether object `object`'s material, or one of its per-face materials, uses surface
