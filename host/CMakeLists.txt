@@ -34,6 +34,7 @@ add_library(clshade_model STATIC
   mesh/mesh_ply.cpp
   mesh/mesh_raw.cpp
   mesh/mesh_stl.cpp
+  mesh/material_split.cpp
   mesh/tangents.cpp
   model/kernel_variant.cpp
   model/shading_inputs.cpp

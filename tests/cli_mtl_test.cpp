@@ -1,6 +1,7 @@
 // OBJ + MTL scenes through the clshade executable: two usemtl materials of different Kd
 // side by side, one of them masked by a map_d opacity texture, and the errors for a bad
-// number, an unknown usemtl name and per-vertex shading (which has one material a vertex).
+// number and an unknown usemtl name; per-vertex shading of faces of two materials that
+// share vertices (split where the materials meet).
 // Missing MTL files and maps are warnings (cli_exporters_test.cpp).
 //
 // The scene is lit so that each pixel's colour is its Kd, derived by hand: one directional
@@ -131,15 +132,46 @@ TEST(MtlCli, BadAssetsAreErrorsNamingTheFileAndLine)
     f.scene();
     f.write_mtl("newmtl red\nKd 0.8 0.2 0.1\nnewmtl green\nNs 1e\n");
     expect_error(f, "two.mtl: line 4: Ns: got \"1e\", expected one finite number from 0 to 1000000");
-    // Per-vertex shading has one material a vertex: refused, not shaded wrongly.
-    f.scene("[]", "", R"("shading": {"mode": "vertex"}, )");
-    f.write_mtl("newmtl red\nnewmtl green\n");
-    expect_error(f, "objects[0]: the mesh \"" + (f.dir / "two.obj").string() +
-                        "\" has per-face MTL materials, which shade per pixel only");
     f.scene();
     f.write_mtl("newmtl red\nnewmtl blue\n");
     expect_error(f, "two.obj: line 16: usemtl \"green\": no such material in its mtllib, expected one of "
                     "(two.mtl: \"red\", \"blue\")");
+}
+
+// The two quads sharing their edge x = 0 (vertices 2 and 3), red and green, no map_d. Lit
+// as above, every vertex's colour is its material's Kd, so Gouraud shading gives each quad
+// its Kd up to the seam, as per-pixel shading does. Were the seam's vertices not split,
+// they would have one of the two colours, and the pixels beside the seam on the other
+// side (98 % of their weight on those vertices) would take it.
+TEST(MtlCli, VertexModeSplitsVerticesWhereMaterialsMeet)
+{
+    const MtlFolder f;
+    test::write_file(f.dir / "two.obj", "mtllib two.mtl\n"
+                                        "v -1 -0.5 0\nv 0 -0.5 0\nv 0 0.5 0\nv -1 0.5 0\nv 1 -0.5 0\nv 1 0.5 0\n"
+                                        "usemtl red\nf 1 2 3 4\nusemtl green\nf 2 5 6 3\n");
+    f.write_mtl("newmtl red\nKa 0 0 0\nKd 0.8 0.2 0.1\nKs 0 0 0\nnewmtl green\nKa 0 0 0\nKd 0.1 0.7 0.3\nKs 0\n");
+    for (const char* mode : {"vertex", "compare"}) {
+        SCOPED_TRACE(mode);
+        f.scene("[]", "", std::string(R"("shading": {"mode": ")") + mode + R"("}, )");
+        std::string output;
+        ASSERT_EQ(test::run_command(std::string(test::clshade_binary()) + " render " + (f.dir / "s.json").string() +
+                                        " -o " + (f.dir / "out.png").string() + " --stats " +
+                                        (f.dir / "stats.json").string(),
+                                    &output),
+                  0)
+            << output;
+        const Rgba8Pixels image = read_rgba8(f.dir / (std::string(mode) == "vertex" ? "out.png" : "out.vertex.png"));
+        for (double x : {-0.9, -0.5, -0.03})
+            expect_colour(image, x, 0.2, {0.8, 0.2, 0.1}, "red");
+        for (double x : {0.03, 0.5, 0.9})
+            expect_colour(image, x, -0.2, {0.1, 0.7, 0.3}, "green");
+        if (std::string(mode) == "compare") {
+            // Constant colours: the per-pixel and per-vertex images agree within float rounding.
+            const nlohmann::json stats = test::read_json(f.dir / "stats.json");
+            EXPECT_EQ(stats["compare"]["frac_over_1_255"], 0.0) << stats["compare"].dump();
+            EXPECT_LT(stats["compare"]["max_abs"].get<double>(), 1e-5) << stats["compare"].dump();
+        }
+    }
 }
 
 } // namespace

@@ -1,4 +1,6 @@
 #include "host/render/renderer.h"
+
+#include "host/mesh/material_split.h"
 #include "host/texture/uv_generation.h"
 #include "host/texture/sampling.h"
 
@@ -144,6 +146,23 @@ const Mesh& Renderer::mesh(const std::filesystem::path& file)
     return it->second;
 }
 
+std::vector<uint32_t> usemtl_materials(const Object& o, const Mesh& m)
+{
+    std::vector<uint32_t> of_name(m.material_names.size(), static_cast<uint32_t>(o.material));
+    for (size_t n = 0; n < m.material_names.size(); ++n) {
+        const auto it = o.face_materials.find(m.material_names[n]);
+        if (it != o.face_materials.end())
+            of_name[n] = static_cast<uint32_t>(it->second);
+    }
+    return of_name;
+}
+
+bool splits_vertices(const Scene& scene, size_t object, const Mesh& m)
+{
+    return scene.shading.mode != ShadingMode::Pixel && !scene.objects[object].face_materials.empty() &&
+           !m.triangle_material.empty();
+}
+
 Geometry Renderer::geometry(const Scene& scene)
 {
     Geometry g;
@@ -194,6 +213,12 @@ Geometry Renderer::geometry(const Scene& scene)
             tangent_storage = with_tangents(*used);
             used = &tangent_storage;
         }
+        Mesh split_storage; // Gouraud: one material a vertex (tangents computed before the split)
+        if (splits_vertices(scene, k, *used)) {
+            std::vector<uint32_t> group_first;
+            split_storage = split_vertices_by_material(*used, group_first);
+            used = &split_storage;
+        }
         const Mesh& m = *used;
         const glm::dmat4 to_space = world ? models[k] : g.view * models[k];
         const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(to_space)));
@@ -215,13 +240,7 @@ Geometry Renderer::geometry(const Scene& scene)
             out.triangle_material.insert(out.triangle_material.end(), m.triangle_count(),
                                          static_cast<uint32_t>(o.material));
         } else {
-            // usemtl names to scene materials; faces before the first usemtl take o.material.
-            std::vector<uint32_t> of_name(m.material_names.size(), static_cast<uint32_t>(o.material));
-            for (size_t n = 0; n < m.material_names.size(); ++n) {
-                const auto it = o.face_materials.find(m.material_names[n]);
-                if (it != o.face_materials.end())
-                    of_name[n] = static_cast<uint32_t>(it->second);
-            }
+            const std::vector<uint32_t> of_name = usemtl_materials(o, m);
             for (uint32_t name : m.triangle_material)
                 out.triangle_material.push_back(of_name[name]);
         }

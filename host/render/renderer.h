@@ -28,6 +28,16 @@
 namespace clshade {
 
 // The scene's geometry placed in the shading space, ready to rasterize.
+// Per usemtl name of object `o`'s mesh `m` (m.material_names), its scene material: the
+// object's face_materials, or the object's material for the faces before the first
+// usemtl and for names it does not bind.
+std::vector<uint32_t> usemtl_materials(const Object& o, const Mesh& m);
+
+// Whether object `object`'s vertices are split where its per-face materials meet
+// (host/mesh/material_split.h): in the vertex and compare modes, for an OBJ whose usemtl
+// names give its faces their materials.
+bool splits_vertices(const Scene& scene, size_t object, const Mesh& m);
+
 struct Geometry {
     Camera camera;            // as given, or framing the objects
     glm::dmat4 view{1};       // world -> view

@@ -11,6 +11,7 @@
 #include "host/common/errors.h"
 #include "host/image/image_diff.h"
 #include "host/reference/reference.h"
+#include "host/mesh/material_split.h"
 #include "host/render/renderer.h"
 #include "host/texture/texture.h"
 #include "host/shade/vertex_shader.h"
@@ -19,7 +20,9 @@ namespace clshade {
 namespace {
 
 // The objects' vertices as they were rasterized: generated texture coordinates may split
-// vertices, so take the same mesh the geometry did (kept in `storage` when generated).
+// vertices, and so do per-face materials (one material a vertex), so take the same mesh
+// the geometry did (kept in `storage` when generated or split). An object with per-face
+// materials is one VertexObject per usemtl name: its group of split vertices.
 std::vector<VertexObject> vertex_objects(Renderer& renderer, const Scene& scene, const Geometry& geo,
                                          std::deque<Mesh>& storage)
 {
@@ -27,12 +30,22 @@ std::vector<VertexObject> vertex_objects(Renderer& renderer, const Scene& scene,
     for (size_t k = 0; k < scene.objects.size(); ++k) {
         const Object& o = scene.objects[k];
         const Mesh& m = mesh_with_uvs(renderer.mesh(o.mesh), scene, k, &storage.emplace_back());
-        if (!o.face_materials.empty() && !m.triangle_material.empty())
-            throw input_error(scene.file.string(), ": objects[", k, "]: the mesh \"", o.mesh.string(),
-                              "\" has per-face MTL materials, which shade per pixel only; expected "
-                              "shading.mode \"pixel\" (or a material name for the object)");
-        objects.push_back({&m, geo.object_to_space[k], static_cast<uint32_t>(o.material),
-                           geo.object_first_vertex[k]});
+        if (!splits_vertices(scene, k, m)) {
+            objects.push_back({&m, geo.object_to_space[k], static_cast<uint32_t>(o.material),
+                               geo.object_first_vertex[k]});
+            continue;
+        }
+        std::vector<uint32_t> group_first;
+        const Mesh split = split_vertices_by_material(m, group_first);
+        const std::vector<uint32_t> of_name = usemtl_materials(o, split);
+        for (size_t n = 0; n + 1 < group_first.size(); ++n) {
+            if (group_first[n] == group_first[n + 1])
+                continue; // a name without faces
+            Mesh& group = storage.emplace_back(); // the vertex shader reads positions and normals
+            group.positions.assign(split.positions.begin() + group_first[n], split.positions.begin() + group_first[n + 1]);
+            group.normals.assign(split.normals.begin() + group_first[n], split.normals.begin() + group_first[n + 1]);
+            objects.push_back({&group, geo.object_to_space[k], of_name[n], geo.object_first_vertex[k] + group_first[n]});
+        }
     }
     return objects;
 }
