@@ -178,5 +178,20 @@ TEST(Exporters, EachWarningIsKeptOnce)
               std::string::npos);
 }
 
+// An mtllib that names something other than a file stays an error, with both spellings.
+TEST(Exporters, MtllibThatIsAFolderIsAnErrorNamingBothSpellings)
+{
+    const fs::path dir = test::temp_dir();
+    fs::create_directories(dir / "lib/sub.mtl");
+    test::write_file(dir / "m.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nmtllib lib\\sub.mtl\nusemtl a\nf 1 2 3\n");
+    const std::string error = test::input_error_of([&] {
+        parse_scene(nlohmann::json::parse(R"({"objects": [{"mesh": "m.obj"}]})"), dir / "s.json", dir);
+    });
+    EXPECT_NE(error.find("m.obj: line 4: mtllib \"lib\\sub.mtl\": " + (dir / "lib/sub.mtl").string() +
+                         ": cannot open MTL file (not a readable regular file)"),
+              std::string::npos)
+        << error;
+}
+
 } // namespace
 } // namespace clshade

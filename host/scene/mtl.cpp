@@ -462,7 +462,8 @@ void read_obj_statements(Scene& scene, size_t index, const std::string& field, O
             missing = true;
             continue;
         }
-        libraries.push_back(load_mtl(p.resolved, obj + ": line " + std::to_string(ref.line) + ": mtllib"));
+        libraries.push_back(
+            load_mtl(p.resolved, obj + ": line " + std::to_string(ref.line) + ": mtllib \"" + p.written + "\""));
         scene.warnings.add_all(libraries.back().warnings);
     }
     for (const ObjMaterialRefs::Ref& use : refs.names) {
