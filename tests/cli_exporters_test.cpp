@@ -1,7 +1,7 @@
 // Exporters' assets through the clshade executable (tests/data/exporters/): the Sponza
 // of 3ds Max, with backslash paths, 26 materials and three absent textures, renders with
-// one warning per absent texture and is refused with --strict naming them; batch lists a
-// job's warnings in its manifest row and fails it with --strict.
+// one warning per absent texture and is refused with --strict naming them (render and
+// shade); batch lists a job's warnings in its manifest row and fails it with --strict.
 //
 // Pixels, derived by hand: the image is 64x48 and the camera at (0, 0, 11) looks down -Z
 // with fovy 50, so world (x, y, 0) is at pixel (32 + x / 6.839 * 32, 24 - y / 5.129 * 24).
@@ -40,7 +40,7 @@ TEST(ExportersCli, SponzaRendersWithOneWarningPerAbsentTextureAndStrictRefusesIt
 {
     const fs::path work = test::temp_dir();
     const std::string args = "render " + (kSponza / "sponza.json").string();
-    const test::CliStreams r = test::clshade_streams(work, args + " -o out.png --stats stats.json");
+    const test::CliStreams r = test::clshade_streams(work, args + " -o out.png --stats stats.json --gbuffer-out gb.exr");
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(count_of(r.err, "clshade: warning: "), 3u) << r.err;
     for (const char* texture : {"textures\\vase_round.png", "textures\\chain_texture_mask.png",
@@ -70,6 +70,16 @@ TEST(ExportersCli, SponzaRendersWithOneWarningPerAbsentTextureAndStrictRefusesIt
     EXPECT_NE(strict.err.find("(--strict: warnings are errors)"), std::string::npos) << strict.err;
     EXPECT_FALSE(fs::exists(work / "strict.png"));
     EXPECT_FALSE(fs::exists(work / "strict.json"));
+
+    // shade reads the same scene: the same three warnings, and --strict refuses it.
+    const std::string shade = "shade gb.exr " + (kSponza / "sponza.json").string();
+    const test::CliStreams shaded = test::clshade_streams(work, shade + " -o shaded.png");
+    EXPECT_EQ(shaded.code, 0) << shaded.err;
+    EXPECT_EQ(count_of(shaded.err, "clshade: warning: "), 3u) << shaded.err;
+    const test::CliStreams refused = test::clshade_streams(work, shade + " -o refused.png --strict");
+    EXPECT_EQ(refused.code, 2) << refused.err;
+    EXPECT_NE(refused.err.find("textures\\lion_bump.png"), std::string::npos) << refused.err;
+    EXPECT_FALSE(fs::exists(work / "refused.png"));
 }
 
 TEST(ExportersCli, BatchRowsListWarningsAndStrictFailsTheJob)
