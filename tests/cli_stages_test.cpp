@@ -204,7 +204,8 @@ TEST(CliStages, UnknownCompressionIsABadInput)
 TEST(CliStages, WithoutTheModuleOnlyTexturesFail)
 {
     const fs::path work = stages_work_folder();
-    const std::string missing = "CLSHADE_OIIO_MODULE='" + (work / "absent.so").string() + "'";
+    // The texture cache off: a cached texture would need no module.
+    const std::string missing = "CLSHADE_CACHE_DIR=off CLSHADE_OIIO_MODULE='" + (work / "absent.so").string() + "'";
     std::string out;
     EXPECT_EQ(test::clshade_in(work, "render scene.json -o plain.png", &out, missing), 0) << out;
     EXPECT_TRUE(fs::exists(work / "plain.png"));
@@ -213,6 +214,15 @@ TEST(CliStages, WithoutTheModuleOnlyTexturesFail)
     EXPECT_NE(out.find("cannot load libclshade_oiio.so"), std::string::npos) << out;
     EXPECT_NE(out.find("spot_texture.png"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(work / "tex.png"));
+    // With the texture in the cache (put there by a render that has the module), the
+    // module is not needed.
+    const std::string cache = "CLSHADE_CACHE_DIR='" + (work / "cache").string() + "'";
+    ASSERT_EQ(test::clshade_in(work, "render '" + textured.string() + "' --size 32x24 -o a.png", &out, cache), 0) << out;
+    EXPECT_EQ(test::clshade_in(work, "render '" + textured.string() + "' --size 32x24 -o b.png", &out,
+                               cache + " CLSHADE_OIIO_MODULE='" + (work / "absent.so").string() + "'"),
+              0)
+        << out;
+    EXPECT_EQ(test::read_file(work / "a.png"), test::read_file(work / "b.png"));
 }
 
 TEST(CliStages, TheExecutableDoesNotLinkOpenImageIO)
