@@ -35,6 +35,15 @@ TEST(SceneInput, AKeyGivenTwiceIsRefusedWithTheObjectAndBothLines)
     EXPECT_NE(json_error(R"({"image": 1, "\u0069mage": 2})").find("key \"image\" given twice"), std::string::npos);
 }
 
+// The parser stops at a NUL byte; what follows (an unterminated string, a stray brace) is
+// neither scanned nor read past (found by fuzz_job_file).
+TEST(SceneInput, TextAfterANulByteIsNotScannedForKeys)
+{
+    using namespace std::string_literals;
+    EXPECT_EQ(json_error("{\"a\": 1}\0{\"a\": 2, \"a\": 3, \"a"s), "(no error)");
+    EXPECT_EQ(json_error("55\0}}]\"jsn"s), "(no error)");
+}
+
 TEST(SceneInput, TheSameKeyInDifferentObjectsOrInsideStringsIsNoDuplicate)
 {
     EXPECT_EQ(json_error(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]})"), "(no error)");

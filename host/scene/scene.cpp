@@ -653,27 +653,34 @@ void check_duplicate_keys(const std::string& text, const std::string& where)
         return p;
     };
     int line = 1;
-    for (size_t i = 0; i < text.size(); ++i) {
+    // The parser stops at a NUL byte (what follows is not part of the document), so the
+    // scan does too; it never reads past the text, whatever the text.
+    for (size_t i = 0; i < text.size() && text[i] != '\0'; ++i) {
         const char c = text[i];
         if (c == '\n') {
             ++line;
         } else if (c == '{' || c == '[') {
             frames.emplace_back();
             frames.back().object = c == '{';
-        } else if (c == '}' || c == ']') {
+        } else if ((c == '}' || c == ']') && !frames.empty()) {
             frames.pop_back();
         } else if (c == ',' && !frames.empty()) {
             frames.back().expect_key = frames.back().object;
             ++frames.back().index;
         } else if (c == '"') {
             const size_t start = i;
-            for (++i; text[i] != '"'; ++i)
+            for (++i; i < text.size() && text[i] != '"'; ++i)
                 i += text[i] == '\\' ? 1 : 0;
+            if (i >= text.size())
+                return;
             if (frames.empty() || !frames.back().object || !frames.back().expect_key)
                 continue;
             std::string key = text.substr(start + 1, i - start - 1);
-            if (key.find('\\') != std::string::npos)
-                key = json::parse(text.substr(start, i - start + 1)).get<std::string>();
+            if (key.find('\\') != std::string::npos) {
+                const json decoded = json::parse(text.substr(start, i - start + 1), nullptr, false);
+                if (decoded.is_string())
+                    key = decoded.get<std::string>();
+            }
             Frame& f = frames.back();
             f.expect_key = false;
             f.key = key;
