@@ -326,6 +326,35 @@ TEST(BatchCli, RerunSkipsJobsWhoseParametersAndOutputMatchAndRedoesTheOthers)
     EXPECT_NE(output.find("0 done, 4 already done"), std::string::npos) << output;
 }
 
+// A job's identity covers the files its image is made of beyond the scene and the meshes:
+// a texture that was missing (a warning) and appears, or an edited MTL file, reruns it.
+TEST(BatchCli, ATextureThatAppearsOrAnEditedMtlRerunsTheJob)
+{
+    BatchDir b;
+    b.dir = test::temp_dir();
+    test::write_file(b.dir / "quad.obj", "mtllib quad.mtl\nusemtl brick\n" + test::read_file(test::source_dir() / "tests/data/quad.obj"));
+    test::write_file(b.dir / "quad.mtl", "newmtl brick\nKd 1 1 1\nmap_Kd tex.png\n");
+    const json scene = {{"image", {{"width", 16}, {"height", 12}}},
+                        {"camera", {{"eye", {0.5, 0.5, 2}}, {"target", {0.5, 0.5, 0}}, {"up", {0, 1, 0}}}},
+                        {"objects", {{{"mesh", "quad.obj"}}}}};
+    test::write_file(b.dir / "base.json", scene.dump());
+    b.jobs = test::write_file(b.dir / "jobs.json", json({{"scene", "base.json"}, {"jobs", {{{"output", "q.png"}}}}}).dump());
+    b.out = b.dir / "out";
+    std::string output;
+    ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
+    EXPECT_NE(output.find("tex.png"), std::string::npos) << "the missing texture is warned: " << output;
+    ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
+    EXPECT_NE(output.find("0 done, 1 already done"), std::string::npos) << output;
+    test::write_png(b.dir / "tex.png", 1, 1, 3, {255, 0, 0});
+    ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
+    EXPECT_NE(output.find("1 done, 0 already done"), std::string::npos) << "the texture appeared: " << output;
+    EXPECT_GT(read_image_float(b.out / "q.png").r[16 * 6 + 8], 0.5f);
+    EXPECT_LT(read_image_float(b.out / "q.png").g[16 * 6 + 8], 0.5f) << "the red texture is used";
+    test::write_file(b.dir / "quad.mtl", "newmtl brick\nKd 0.5 0.5 0.5\nmap_Kd tex.png\n# edited\n");
+    ASSERT_EQ(test::run_command(batch_command(b), &output), 0) << output;
+    EXPECT_NE(output.find("1 done, 0 already done"), std::string::npos) << "the MTL was edited: " << output;
+}
+
 TEST(BatchCli, ACompareJobsExtraImageNamedByAnotherJobIsRefused)
 {
     const json jobs = json::array({{{"output", "c.png"}, {"set", {{"shading.mode", "compare"}}}},

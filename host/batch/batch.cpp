@@ -144,15 +144,27 @@ ResolvedJob resolve_job(const JobFile& jf, const BatchJob& job)
     r.full_render = r.full_render || r.scene.shading.mode != ShadingMode::Pixel;
     r.geometry = text_hash(dump(key));
 
-    // The meshes' sizes and times stand for their contents: an edited mesh reruns.
+    // The sizes and times of the files the output is made of stand for their contents: an
+    // edited mesh, MTL file or image, or a missing one that appears, reruns the job. The
+    // warnings name what was missing or ignored.
     std::string stamps;
-    for (const Object& o : r.scene.objects) {
+    const auto stamp = [&stamps](const std::filesystem::path& path) {
+        if (path.empty())
+            return;
         std::error_code ec;
-        auto size = std::filesystem::file_size(o.mesh, ec);
-        auto time = std::filesystem::last_write_time(o.mesh, ec);
-        stamps += o.mesh.string() + ":" + std::to_string(ec ? 0 : size) + ":" +
+        auto size = std::filesystem::file_size(path, ec);
+        auto time = std::filesystem::last_write_time(path, ec);
+        stamps += path.string() + ":" + std::to_string(ec ? 0 : size) + ":" +
                   std::to_string(ec ? 0 : time.time_since_epoch().count()) + ";";
-    }
+    };
+    for (const Object& o : r.scene.objects)
+        stamp(o.mesh);
+    for (const Material& m : r.scene.materials)
+        for (const std::filesystem::path* map :
+             {&m.from_mtl, &m.base_map, &m.second_map, &m.mask_map, &m.normal_map, &m.height_map})
+            stamp(*map);
+    for (const std::string& w : r.scene.warnings.texts())
+        stamps += w + ";";
     // --reference adds figures, not pixels: it is not part of the identity (a rerun with it
     // renders the jobs whose rows lack the figures, plan_jobs).
     r.hash = text_hash(dump(r.document) + "\n" + jf.base_dir.string() + "\n" + job.output + "\n" + stamps);

@@ -25,7 +25,8 @@
 //
 // OUTDIR/manifest.jsonl (manifest-I-of-N.jsonl for --shard I/N) gets one JSON line per
 // job as it finishes: its index, overrides, output, status, times, whether the G-buffer
-// was reused, the hash of its resolved scene, and with --reference its error against the
+// was reused, the hash of its resolved scene (with the sizes and times of the meshes, MTL
+// files and images it reads, and its warnings), and with --reference its error against the
 // double-precision reference, and its scene's warnings (host/scene/warnings.h; with
 // --strict such a job fails). A compare-mode job also writes its per-vertex image and
 // heat map beside its output (compare_outputs, host/render/renderer.h), listed in its row

@@ -29,7 +29,6 @@
 
 namespace clshade {
 
-// The scene's geometry placed in the shading space, ready to rasterize.
 // Per usemtl name of object `o`'s mesh `m` (m.material_names), its scene material: the
 // object's face_materials, or the object's material for the faces before the first
 // usemtl and for names it does not bind.
@@ -40,6 +39,7 @@ std::vector<uint32_t> usemtl_materials(const Object& o, const Mesh& m);
 // names give its faces their materials.
 bool splits_vertices(const Scene& scene, size_t object, const Mesh& m);
 
+// The scene's geometry placed in the shading space, ready to rasterize.
 struct Geometry {
     Camera camera;            // as given, or framing the objects
     glm::dmat4 view{1};       // world -> view
