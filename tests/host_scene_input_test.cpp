@@ -115,5 +115,25 @@ TEST(SceneInput, CommandLineAssignmentsParseJsonOrTakeAWordAsAString)
               std::string::npos);
 }
 
+// A usemtl name none of the present libraries defines is warned when another library is
+// missing (it may be a typo); one OBJ named two ways warns once.
+TEST(SceneInput, AnUnresolvedUsemtlBesideAMissingLibraryIsWarnedOnce)
+{
+    const std::filesystem::path dir = test::temp_dir();
+    test::write_file(dir / "present.mtl", "newmtl brick\nKd 1 0 0\n");
+    test::write_file(dir / "b.obj", "mtllib present.mtl\nmtllib absent.mtl\nvc 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                    "usemtl brik\nf 1 2 3\n");
+    test::write_file(dir / "s.json", R"({"objects": [{"mesh": "b.obj"}, {"mesh": "./b.obj"}]})");
+    const Scene scene = load_scene(dir / "s.json");
+    const std::vector<std::string> texts = scene.warnings.texts();
+    const auto count = [&](const std::string& part) {
+        return std::count_if(texts.begin(), texts.end(), [&](const std::string& t) { return t.find(part) != std::string::npos; });
+    };
+    EXPECT_EQ(count("usemtl \"brik\": in none of the mtllib files found"), 1) << testing::PrintToString(texts);
+    EXPECT_EQ(count("b.obj:7:"), 1) << testing::PrintToString(texts); // the usemtl's line
+    EXPECT_EQ(count("vc: unknown statement"), 1) << testing::PrintToString(texts);
+    EXPECT_EQ(count("absent.mtl"), 1) << testing::PrintToString(texts);
+}
+
 } // namespace
 } // namespace clshade

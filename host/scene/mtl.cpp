@@ -435,8 +435,11 @@ void read_obj_statements(Scene& scene, size_t index, const std::string& field, O
         return;
     }
     const std::string obj = o.mesh.string();
+    // Warnings are told apart by the file itself, however an object spells its path.
+    std::error_code canonical_ec;
+    const std::string obj_key = std::filesystem::weakly_canonical(o.mesh, canonical_ec).string();
     for (const ObjStatement& s : unknown_obj_statements(text))
-        scene.warnings.add(obj + "|statement:" + s.keyword,
+        scene.warnings.add(obj_key + "|statement:" + s.keyword,
                            Warning{obj, s.line, s.keyword + ": unknown statement", "ignored"});
     if (materials == ObjMaterials::None)
         return;
@@ -455,7 +458,7 @@ void read_obj_statements(Scene& scene, size_t index, const std::string& field, O
         const AssetPath p = resolve_asset_path(ref.name, o.mesh.parent_path());
         std::error_code ec;
         if (!p.found && !std::filesystem::exists(p.resolved, ec)) {
-            scene.warnings.add("mtllib:" + p.resolved.string(),
+            scene.warnings.add("mtllib:" + std::filesystem::weakly_canonical(p.resolved, ec).string(),
                                Warning{obj, ref.line, "mtllib " + p.both_spellings() + ": no such file",
                                        "its materials are left out (those faces take the object's material, \"" +
                                            scene.materials[o.material].name + "\")"});
@@ -471,8 +474,16 @@ void read_obj_statements(Scene& scene, size_t index, const std::string& field, O
         for (const MtlLibrary& lib : libraries)
             if ((found = lib.find(use.name)) != nullptr)
                 break;
-        if (found == nullptr && missing)
+        if (found == nullptr && missing) {
+            // With every library missing their warnings say it all; with some present the
+            // name may be a typo of theirs.
+            if (!libraries.empty())
+                scene.warnings.add(obj_key + "|usemtl:" + use.name,
+                                   Warning{obj, use.line, "usemtl \"" + use.name + "\": in none of the mtllib files found",
+                                           "those faces take the object's material, \"" +
+                                               scene.materials[o.material].name + "\""});
             continue;
+        }
         if (found == nullptr) {
             std::string known;
             for (const MtlLibrary& lib : libraries)
