@@ -267,6 +267,40 @@ void observe(Renderer& renderer, RenderRequest& request, Feedback& feedback)
         [&feedback](const std::string& file, double ms) { feedback.compile(file, ms); });
 }
 
+// What render and shade take from their common options, checked before any work.
+struct CommonSettings {
+    Compression compression{};
+    RenderRequest request; // reference, format and memory limit
+    int device = -1;
+};
+
+CommonSettings common_settings(const CommonOptions& o)
+{
+    CommonSettings s;
+    as_usage([&] {
+        s.compression = parse_compression(o.compression, "--compression");
+        check_output_path(o.output, "-o");
+    });
+    s.request.reference = o.reference;
+    s.request.format = output_format(o.output);
+    s.request.max_memory = parse_memory(o.max_memory);
+    s.device = parse_device(o.device, "--device");
+    return s;
+}
+
+// The run's scene with its --set overrides and --precision, its warnings reported (or
+// refused with --strict); `ms` is the time it took.
+Scene load_run_scene(const std::string& file, const CommonOptions& o, SceneUse use, Feedback& feedback, double& ms)
+{
+    feedback.stage("scene");
+    const auto t = Clock::now();
+    Scene scene = load_scene_with(file, o.set, use);
+    ms = ms_since(t);
+    report_warnings(scene.warnings, o.strict);
+    apply_precision(scene, o.precision);
+    return scene;
+}
+
 } // namespace
 
 int parse_device(const std::string& text, const char* option)
@@ -294,34 +328,26 @@ std::string version_text()
 int run_render(const RenderCommand& c)
 {
     const CommonOptions& o = c.common;
-    Compression compression{};
     int width = 0, height = 0;
     as_usage([&] {
-        compression = parse_compression(o.compression, "--compression");
         if (!c.size.empty())
             parse_size(c.size, width, height);
-        check_output_path(o.output, "-o");
         if (!c.gbuffer_out.empty()) {
             check_output_path(c.gbuffer_out, "--gbuffer-out");
             if (fs::path(c.gbuffer_out).extension() != ".exr")
                 throw usage_error("--gbuffer-out: got \"", c.gbuffer_out, "\", expected a .exr file");
         }
     });
-    RenderRequest request;
-    request.reference = o.reference;
-    request.format = output_format(o.output);
-    request.max_memory = parse_memory(o.max_memory);
-    const int device = parse_device(o.device, "--device");
+    const CommonSettings settings = common_settings(o);
+    const Compression compression = settings.compression;
+    const int device = settings.device;
+    RenderRequest request = settings.request;
     remove_temporaries_on_signal();
     Feedback feedback(Feedback::mode_for(o.verbose)); // before the renderer, which points at it
-    feedback.stage("scene");
-    auto t = Clock::now();
-    Scene scene = load_scene_with(c.scene, o.set, SceneUse::Render);
-    const double scene_ms = ms_since(t);
-    report_warnings(scene.warnings, o.strict);
+    double scene_ms = 0;
+    Scene scene = load_run_scene(c.scene, o, SceneUse::Render, feedback, scene_ms);
     if (!c.size.empty())
         scene.image.width = width, scene.image.height = height;
-    apply_precision(scene, o.precision);
     apply_mode(scene, o.mode);
     check_memory({scene.image.width, scene.image.height, scene.shading.mode != ShadingMode::Pixel, request.format,
                   !c.gbuffer_out.empty(), request.reference,
@@ -350,7 +376,7 @@ int run_render(const RenderCommand& c)
                     loaded.emplace(object.mesh, load_mesh(object.mesh, max));
             return std::make_pair(std::move(loaded), ms_since(start));
         });
-    t = Clock::now();
+    const auto t = Clock::now();
     Renderer renderer(device); // on a throw, the future's destructor waits for the loads
     const double setup_ms = ms_since(t);
     renderer.set_max_memory(request.max_memory);
@@ -377,26 +403,16 @@ int run_render(const RenderCommand& c)
 int run_shade(const ShadeCommand& c)
 {
     const CommonOptions& o = c.common;
-    Compression compression{};
-    as_usage([&] {
-        compression = parse_compression(o.compression, "--compression");
-        check_output_path(o.output, "-o");
-    });
+    const CommonSettings settings = common_settings(o);
+    const Compression compression = settings.compression;
+    const int device = settings.device;
+    RenderRequest request = settings.request;
     remove_temporaries_on_signal();
     Feedback feedback(Feedback::mode_for(o.verbose)); // before the renderer, which points at it
-    feedback.stage("scene");
-    auto t = Clock::now();
-    Scene scene = load_scene_with(c.scene, o.set, SceneUse::Shade);
-    const double scene_ms = ms_since(t);
-    report_warnings(scene.warnings, o.strict);
-    apply_precision(scene, o.precision);
-    RenderRequest request;
-    request.reference = o.reference;
-    request.format = output_format(o.output);
-    request.max_memory = parse_memory(o.max_memory);
-    const int device = parse_device(o.device, "--device");
+    double scene_ms = 0;
+    Scene scene = load_run_scene(c.scene, o, SceneUse::Shade, feedback, scene_ms);
     feedback.stage("G-buffer file");
-    t = Clock::now();
+    auto t = Clock::now();
     GBuffer gbuffer = read_gbuffer_exr(c.gbuffer, request.max_memory);
     const double gbuffer_ms = ms_since(t);
     scene.image.width = gbuffer.width;
