@@ -63,35 +63,47 @@ std::filesystem::path FileCache::entry(const std::string& key) const
 
 std::optional<std::vector<unsigned char>> FileCache::find(const std::string& key) const
 {
-    if (!on())
+    std::vector<unsigned char> value;
+    if (!find_into(key, [&value](size_t bytes) {
+            value.resize(bytes);
+            return value.data();
+        }))
         return std::nullopt;
+    return value;
+}
+
+bool FileCache::find_into(const std::string& key, const std::function<unsigned char*(size_t)>& place) const
+{
+    if (!on())
+        return false;
     const std::filesystem::path file = entry(key);
     std::error_code ec;
     const uintmax_t file_bytes = std::filesystem::file_size(file, ec);
     std::ifstream in(file, std::ios::binary);
     std::string header;
     if (ec || !in || !std::getline(in, header) || header.size() > 128)
-        return std::nullopt;
+        return false;
     std::istringstream fields(header.substr(std::min(header.size(), magic_.size())));
     size_t key_bytes = 0, value_bytes = 0;
     uint64_t sum = 0;
     // The sizes must add up to the file's before anything is allocated for them.
     if (header.rfind(magic_ + " ", 0) != 0 || !(fields >> key_bytes >> value_bytes >> sum) ||
         key_bytes != key.size() || value_bytes > file_bytes ||
-        header.size() + 1 + key_bytes + value_bytes != file_bytes)
-        return std::nullopt;
+        header.size() + 1 + key_bytes + value_bytes != file_bytes || value_bytes == 0)
+        return false;
     std::string stored(key_bytes, '\0');
-    std::vector<unsigned char> value(value_bytes);
-    if (!in.read(stored.data(), static_cast<std::streamsize>(key_bytes)) || stored != key ||
-        !in.read(reinterpret_cast<char*>(value.data()), static_cast<std::streamsize>(value_bytes)) ||
-        in.peek() != std::char_traits<char>::eof() || value.empty() || checksum(value.data(), value.size()) != sum)
-        return std::nullopt;
+    if (!in.read(stored.data(), static_cast<std::streamsize>(key_bytes)) || stored != key)
+        return false;
+    unsigned char* value = place(value_bytes);
+    if (value == nullptr || !in.read(reinterpret_cast<char*>(value), static_cast<std::streamsize>(value_bytes)) ||
+        in.peek() != std::char_traits<char>::eof() || checksum(value, value_bytes) != sum)
+        return false;
     // The modification time marks the entry as used now: trim() removes the least recently
     // used first. UTIME_NOW needs only write access to the file (another user's entry in a
     // shared folder it may write); where it has none, the entry keeps its time.
     const timespec times[2] = {{0, UTIME_OMIT}, {0, UTIME_NOW}};
     utimensat(AT_FDCWD, file.c_str(), times, 0);
-    return value;
+    return true;
 }
 
 bool FileCache::store(const std::string& key, const std::vector<Part>& parts) const

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ public:
     // The value stored under `key`, if a whole entry with exactly this key exists; the
     // entry is then the most recently used.
     std::optional<std::vector<unsigned char>> find(const std::string& key) const;
+    // find, reading the value straight into the memory place(bytes) gives (at least `bytes`
+    // long, or null to refuse a value of that size): false on a miss, whose memory may
+    // then hold part of a value.
+    bool find_into(const std::string& key, const std::function<unsigned char*(size_t bytes)>& place) const;
     // Stores the value made of `parts` (written one after the other) under `key`, then
     // trims the folder to its size; false (and nothing half written) when it cannot store.
     struct Part {

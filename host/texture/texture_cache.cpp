@@ -9,10 +9,12 @@
 namespace clshade {
 namespace {
 
-// An entry's value: this header, then the texels (rgba8's words or rgba's floats).
-struct EntryHeader {
+// An entry's value: the texels (rgba8's words or rgba's floats), then this trailer, so that
+// an 8-bit image's texels are read straight into its rgba8 and the trailer dropped.
+struct EntryTrailer {
     uint32_t width, height, eight_bit, bytes_per_texel;
 };
+static_assert(sizeof(EntryTrailer) == 4 * sizeof(uint32_t), "the trailer is four words");
 
 } // namespace
 
@@ -42,27 +44,31 @@ std::optional<std::string> TextureCache::key(const std::filesystem::path& file)
 
 std::optional<TextureImage> TextureCache::find(const std::string& key) const
 {
-    const std::optional<std::vector<unsigned char>> value = files_.find(key);
-    if (!value || value->size() < sizeof(EntryHeader))
+    std::vector<uint32_t> words;
+    if (!files_.find_into(key, [&words](size_t bytes) -> unsigned char* {
+            if (bytes % 4 != 0 || bytes < sizeof(EntryTrailer))
+                return nullptr;
+            words.resize(bytes / 4);
+            return reinterpret_cast<unsigned char*>(words.data());
+        }))
         return std::nullopt;
-    EntryHeader h;
-    std::memcpy(&h, value->data(), sizeof h);
+    EntryTrailer h;
+    std::memcpy(&h, words.data() + words.size() - 4, sizeof h);
+    words.resize(words.size() - 4);
     const uint64_t texels = uint64_t(h.width) * h.height;
     const uint32_t per_texel = h.eight_bit ? 4 : 16;
     if (h.width == 0 || h.height == 0 || h.width > kMaxTextureSide || h.height > kMaxTextureSide ||
-        h.bytes_per_texel != per_texel || value->size() != sizeof h + texels * per_texel)
+        h.bytes_per_texel != per_texel || words.size() * 4 != texels * per_texel)
         return std::nullopt;
     TextureImage t;
     t.width = static_cast<int>(h.width);
     t.height = static_cast<int>(h.height);
     t.eight_bit = h.eight_bit != 0;
-    const unsigned char* texel_bytes = value->data() + sizeof h;
     if (t.eight_bit) {
-        t.rgba8.resize(texels);
-        std::memcpy(t.rgba8.data(), texel_bytes, texels * 4);
+        t.rgba8 = std::move(words);
     } else {
         t.rgba.resize(texels * 4);
-        std::memcpy(t.rgba.data(), texel_bytes, texels * 16);
+        std::memcpy(t.rgba.data(), words.data(), texels * 16);
     }
     return t;
 }
@@ -73,11 +79,11 @@ bool TextureCache::store(const std::string& key, const TextureImage& image) cons
     const bool bytes = !image.rgba8.empty();
     if (image.eight_bit != bytes)
         return false;
-    const EntryHeader h{static_cast<uint32_t>(image.width), static_cast<uint32_t>(image.height), bytes ? 1u : 0u,
-                        bytes ? 4u : 16u};
+    const EntryTrailer h{static_cast<uint32_t>(image.width), static_cast<uint32_t>(image.height), bytes ? 1u : 0u,
+                         bytes ? 4u : 16u};
     const FileCache::Part texels = bytes ? FileCache::Part{image.rgba8.data(), image.rgba8.size() * 4}
                                          : FileCache::Part{image.rgba.data(), image.rgba.size() * sizeof(float)};
-    return files_.store(key, {{&h, sizeof h}, texels});
+    return files_.store(key, {texels, {&h, sizeof h}});
 }
 
 TextureImage load_texture_cached(const std::filesystem::path& file, const std::string& who, const TextureCache& cache,

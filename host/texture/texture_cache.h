@@ -28,7 +28,7 @@ public:
     }
 
     static constexpr uintmax_t kMaxBytes = uintmax_t(1) << 30;
-    static constexpr const char* kMagic = "clshade texture 1";
+    static constexpr const char* kMagic = "clshade texture 2";
 
     bool on() const { return files_.on(); }
 
